@@ -1,0 +1,131 @@
+"""Wing definitions from TOML files (sections [wing], [modes], [kinematics], [damping]).
+
+    [wing]                        # Table 2 defaults; offsets in chords, + = ahead of the EA
+    chord = 0.25                  # c/R, or a table: { xi = [0, 1], values = [0.3, 0.1] }
+    cg_offset = -0.10             # e/c
+    torsion_bending_ratio = 2.84  # omega_gamma1/omega_w1
+    [modes]
+    bending = 2
+    torsion = 1
+    [kinematics]
+    flap = "harmonic"             # or { cos = [...], sin = [...] } or { samples = [...] }
+    feather = { rounded_square = 3.0 }
+    [damping]
+    zeta = 0.02                   # or matrix = [[...], ...]
+
+Every unknown key, wrong type and out-of-range value is rejected with its name.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+from . import kinematics as kin
+from .damping import MatrixDamping, ModalDamping
+from .errors import ParameterError
+from .wing import WingDefinition
+
+_WING_KEYS = {
+    "mass", "bending_stiffness", "torsion_stiffness", "chord", "cg_offset", "centroid_offset",
+    "axis_offset", "mass_gyration2", "area_gyration2", "torsion_bending_ratio",
+}
+_SECTIONS = {"wing", "modes", "kinematics", "damping"}
+
+
+def load_wing(path: str | Path) -> WingDefinition:
+    """Read a wing definition from a TOML file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ParameterError("wing file", str(path), f"could not be read: {exc.strerror}") from None
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError("wing file", str(path), f"is not valid TOML: {exc}") from None
+    return wing_from_mapping(document)
+
+
+def wing_from_mapping(document: dict) -> WingDefinition:
+    _reject_unknown("", document, _SECTIONS)
+    arguments = {}
+    wing = _section(document, "wing")
+    _reject_unknown("wing.", wing, _WING_KEYS)
+    for key, value in wing.items():
+        if key == "torsion_bending_ratio":
+            arguments[key] = _number(f"wing.{key}", value)
+        else:
+            arguments[key] = _distribution_value(f"wing.{key}", value)
+    modes = _section(document, "modes")
+    _reject_unknown("modes.", modes, {"bending", "torsion"})
+    for key, target in (("bending", "bending_modes"), ("torsion", "torsion_modes")):
+        if key in modes:
+            if isinstance(modes[key], bool) or not isinstance(modes[key], int):
+                raise ParameterError(f"modes.{key}", modes[key], "must be an integer")
+            arguments[target] = modes[key]
+    if "kinematics" in document:
+        arguments["kinematics"] = _kinematics(_section(document, "kinematics"))
+    if "damping" in document:
+        arguments["damping"] = _damping(_section(document, "damping"))
+    return WingDefinition(**arguments)
+
+
+def _section(document: dict, name: str) -> dict:
+    value = document.get(name, {})
+    if not isinstance(value, dict):
+        raise ParameterError(name, value, "must be a TOML table [" + name + "]")
+    return value
+
+
+def _reject_unknown(prefix: str, mapping: dict, allowed: set[str]) -> None:
+    for key in mapping:
+        if key not in allowed:
+            raise ParameterError(f"{prefix}{key}", mapping[key], f"unknown key; allowed: {', '.join(sorted(allowed))}")
+
+
+def _number(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(name, value, "must be a number")
+    if not math.isfinite(value):
+        raise ParameterError(name, value, "must be finite")
+    return float(value)
+
+
+def _distribution_value(name: str, value):
+    if isinstance(value, dict):
+        return value  # a {xi, values} table, checked by distributions.as_distribution
+    return _number(name, value)
+
+
+def _kinematics(section: dict) -> kin.Kinematics:
+    _reject_unknown("kinematics.", section, {"flap", "feather"})
+    default = kin.HARMONIC
+    flap = _shape("kinematics.flap", section.get("flap", "harmonic"), default.flap)
+    feather = _shape("kinematics.feather", section.get("feather", "harmonic"), default.feather)
+    return kin.Kinematics(flap=flap, feather=feather)
+
+
+def _shape(name: str, value, harmonic: kin.FourierShape) -> kin.FourierShape:
+    if value == "harmonic":
+        return harmonic
+    if not isinstance(value, dict):
+        raise ParameterError(name, value, "must be \"harmonic\" or a table {cos, sin} | {samples} | {rounded_square}")
+    keys = set(value)
+    if keys <= {"cos", "sin"} and keys:
+        return kin.shape_from_coefficients(name, value.get("cos", ()), value.get("sin", ()))
+    if keys == {"samples"}:
+        return kin.shape_from_samples(name, value["samples"])
+    if keys == {"rounded_square"} and name.endswith("feather"):
+        return kin.rounded_square_shape(_number(f"{name}.rounded_square", value["rounded_square"]))
+    raise ParameterError(name, value, "must be {cos, sin}, {samples} or (feather only) {rounded_square}")
+
+
+def _damping(section: dict):
+    _reject_unknown("damping.", section, {"zeta", "matrix"})
+    if "zeta" in section and "matrix" in section:
+        raise ParameterError("damping", section, "give either zeta or matrix, not both")
+    if "matrix" in section:
+        return MatrixDamping(tuple(tuple(row) for row in section["matrix"]))
+    return ModalDamping(_number("damping.zeta", section.get("zeta", 0.0)))

@@ -1,0 +1,154 @@
+"""Prescribed flapping and feathering: nondimensional shapes phi-hat(tau), theta-hat(tau).
+
+Eqs. (28-29): phi = (Phi/2) phi-hat, theta = (Theta/2) theta-hat + pi/2, tau = omega t.
+Table 2's baseline is harmonic, phi-hat = cos tau, theta-hat = sin tau. Any periodic shape
+is held as a Fourier series (a sampled shape is turned into one exactly by the FFT), so
+the derivatives phi-hat*, phi-hat** (stars: d/dtau) are analytic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+
+# A coefficient smaller than this (relative to the largest) counts as zero when the
+# half-wave symmetry that makes the system pi-periodic is detected.
+_SYMMETRY_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class FourierShape:
+    """One periodic shape f(tau) = sum_k cos_k cos(k tau) + sin_k sin(k tau), k = 0, 1, ..."""
+
+    cos: tuple[float, ...]
+    sin: tuple[float, ...]
+
+    def __post_init__(self):
+        if len(self.cos) != len(self.sin):
+            raise ParameterError("kinematics.cos/sin", (len(self.cos), len(self.sin)), "need equal lengths")
+        if not all(math.isfinite(v) for v in self.cos + self.sin):
+            raise ParameterError("kinematics", self.describe(), "Fourier coefficients must be finite")
+        if len(self.sin) > 0 and self.sin[0] != 0.0:
+            raise ParameterError("kinematics.sin[0]", self.sin[0], "must be 0 (sin 0 tau vanishes)")
+
+    def _harmonics(self):
+        k = np.arange(len(self.cos), dtype=float)
+        return k, np.asarray(self.cos, dtype=float), np.asarray(self.sin, dtype=float)
+
+    def derivative(self, tau, order: int):
+        """d^order f / d tau^order at tau (vectorised over tau)."""
+        k, a, b = self._harmonics()
+        arg = np.multiply.outer(np.asarray(tau, dtype=float), k)
+        # d^n/dtau^n of cos(k tau) = k^n cos(k tau + n pi/2); same shift for sin.
+        shift = order * math.pi / 2.0
+        scale = k**order
+        return (np.cos(arg + shift) * (a * scale) + np.sin(arg + shift) * (b * scale)).sum(axis=-1)
+
+    def is_half_wave_symmetric(self, include_mean: bool) -> bool:
+        """f(tau + pi) = -f(tau): only odd harmonics (the mean only if include_mean)."""
+        k, a, b = self._harmonics()
+        size = max(np.max(np.abs(a)), np.max(np.abs(b)), 1e-300)
+        even = (k % 2 == 0) & ((k > 0) | include_mean)
+        return bool(np.all(np.abs(a[even]) <= _SYMMETRY_TOLERANCE * size) and np.all(np.abs(b[even]) <= _SYMMETRY_TOLERANCE * size))
+
+    def describe(self):
+        return {"cos": list(self.cos), "sin": list(self.sin)}
+
+
+def _unit_half_range(field: str, shape: FourierShape) -> FourierShape:
+    """Scale a shape so that (max - min)/2 = 1: Phi and Theta are peak-to-peak strokes."""
+    tau = np.linspace(0.0, 2.0 * math.pi, 4097)
+    values = shape.derivative(tau, 0)
+    half_range = 0.5 * (values.max() - values.min())
+    if not half_range > 1e-12:
+        raise ParameterError(field, shape.describe(), "shape must not be constant")
+    return FourierShape(tuple(c / half_range for c in shape.cos), tuple(s / half_range for s in shape.sin))
+
+
+def shape_from_coefficients(field: str, cos=(), sin=()) -> FourierShape:
+    """A Fourier shape from its coefficients, normalised to unit half-range."""
+    n = max(len(cos), len(sin))
+    try:
+        cos = tuple(float(v) for v in cos) + (0.0,) * (n - len(cos))
+        sin = tuple(float(v) for v in sin) + (0.0,) * (n - len(sin))
+    except (TypeError, ValueError):
+        raise ParameterError(field, {"cos": cos, "sin": sin}, "coefficients must be numbers") from None
+    return _unit_half_range(field, FourierShape(cos, sin))
+
+
+def shape_from_samples(field: str, samples) -> FourierShape:
+    """Trigonometric interpolation of samples at tau_j = 2 pi j / n, j = 0..n-1."""
+    try:
+        values = np.asarray(samples, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(field, samples, "samples must be a list of numbers") from None
+    if values.ndim != 1 or values.size < 4 or not np.all(np.isfinite(values)):
+        raise ParameterError(field, "samples", "need >= 4 finite samples over one period")
+    n = values.size
+    spectrum = np.fft.rfft(values) / n
+    cos = 2.0 * spectrum.real
+    sin = -2.0 * spectrum.imag
+    cos[0] /= 2.0
+    sin[0] = 0.0
+    if n % 2 == 0:  # the Nyquist term is shared by +-k and only its cosine is defined
+        cos[-1] /= 2.0
+        sin[-1] = 0.0
+    return _unit_half_range(field, FourierShape(tuple(cos), tuple(sin)))
+
+
+def rounded_square_shape(sharpness: float, samples: int = 256) -> FourierShape:
+    """theta-hat = tanh(k sin tau)/tanh(k): the rounded square wave of insect feathering."""
+    if not (math.isfinite(sharpness) and sharpness > 0.0):
+        raise ParameterError("kinematics.feather.rounded_square", sharpness, "sharpness must be > 0")
+    tau = 2.0 * math.pi * np.arange(samples) / samples
+    return shape_from_samples("kinematics.feather", np.tanh(sharpness * np.sin(tau)) / math.tanh(sharpness))
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Flapping and feathering shapes; the strokes Phi and Theta are given per analysis."""
+
+    flap: FourierShape = FourierShape((0.0, 1.0), (0.0, 0.0))
+    feather: FourierShape = FourierShape((0.0, 0.0), (0.0, 1.0))
+
+    def flap_rate(self, tau):
+        """phi-hat*(tau)."""
+        return self.flap.derivative(tau, 1)
+
+    def flap_acceleration(self, tau):
+        """phi-hat**(tau)."""
+        return self.flap.derivative(tau, 2)
+
+    def feather_shape(self, tau):
+        """theta-hat(tau)."""
+        return self.feather.derivative(tau, 0)
+
+    def feather_rate(self, tau):
+        """theta-hat*(tau)."""
+        return self.feather.derivative(tau, 1)
+
+    def period(self, flap_stroke: float, feather_stroke: float) -> float:
+        """Shortest period of the stiffness K(tau) of Eq. (36): pi or 2 pi.
+
+        With half-wave symmetric shapes (odd harmonics only) every product in Eq. (36) is
+        invariant under tau -> tau + pi (SPEC 1.5). phi-hat itself never enters Eq. (36),
+        so the flap mean is irrelevant; a shape whose stroke is zero is irrelevant too.
+        """
+        flap_ok = flap_stroke == 0.0 or self.flap.is_half_wave_symmetric(include_mean=False)
+        feather_ok = feather_stroke == 0.0 or self.feather.is_half_wave_symmetric(include_mean=True)
+        return math.pi if (flap_ok and feather_ok) else 2.0 * math.pi
+
+    def is_harmonic(self) -> bool:
+        return self == Kinematics()
+
+    def describe(self):
+        if self.is_harmonic():
+            return "harmonic"
+        return {"flap": self.flap.describe(), "feather": self.feather.describe()}
+
+
+HARMONIC = Kinematics()

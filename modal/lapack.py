@@ -1,0 +1,44 @@
+"""LAPACK dgeev callable from numba (eigenvalues of a real matrix, real arithmetic).
+
+numba's own ``np.linalg.eigvals`` refuses real input with complex eigenvalues, and the
+complex route (zgeev) costs twice as much; the monodromy eigenvalues are the inner
+loop of every diagram, so scipy's LAPACK is bound directly.
+"""
+
+from __future__ import annotations
+
+import llvmlite.binding
+import numpy as np
+from numba import njit, types
+from numba.extending import get_cython_function_address
+
+# Bound by symbol name rather than as a ctypes pointer, so that numba can cache the
+# compiled kernels on disk: the symbol is re-registered at every import.
+llvmlite.binding.add_symbol("flapwing_dgeev", get_cython_function_address("scipy.linalg.cython_lapack", "dgeev"))
+_dgeev = types.ExternalFunction("flapwing_dgeev", types.void(*([types.voidptr] * 14)))
+
+
+@njit(cache=True)
+def workspace(n):
+    """(matrix, wr, wi, work, unused vectors, ints, job) buffers for ``eigenvalues_into``."""
+    ints = np.empty(4, dtype=np.int32)  # n, leading dimension of the unused vectors, lwork, info
+    ints[0] = n
+    ints[1] = 1
+    ints[2] = 8 * n
+    ints[3] = 0
+    job = np.full(1, 78, dtype=np.uint8)  # 'N': no eigenvectors
+    return np.empty((n, n)), np.empty(n), np.empty(n), np.empty(8 * n), np.empty(1), ints, job
+
+
+@njit(cache=True)
+def eigenvalues_into(matrix, buffers):
+    """Eigenvalues (wr, wi) of a real square matrix; returns LAPACK's info (0 = success)."""
+    column_major, wr, wi, work, vectors, ints, job = buffers
+    n = matrix.shape[0]
+    for i in range(n):
+        for j in range(n):
+            column_major[j, i] = matrix[i, j]  # C order of the transpose = Fortran order
+    _dgeev(job.ctypes, job.ctypes, ints[0:1].ctypes, column_major.ctypes, ints[0:1].ctypes, wr.ctypes, wi.ctypes,
+           vectors.ctypes, ints[1:2].ctypes, vectors.ctypes, ints[1:2].ctypes, work.ctypes, ints[2:3].ctypes,
+           ints[3:4].ctypes)
+    return ints[3]

@@ -1,0 +1,135 @@
+"""The wing definition: spanwise distributions, frequency ratio, modes, kinematics, damping.
+
+All quantities are the paper's nondimensional ones (Eqs. 22-27): lengths over R, mass
+per length over m_0, stiffnesses over EI_0 and GJ_0. Offsets and radii of gyration are
+given, as in Eqs. (1-5), in units of the local chord: e = cg_offset * c, and so on, all
+positive forward of the elastic axis (EA). ``baseline()`` is Table 2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from . import distributions as dist
+from .damping import UNDAMPED, Damping, MatrixDamping, ModalDamping
+from .errors import ParameterError
+from .kinematics import HARMONIC, Kinematics
+
+MAX_MODES = 24  # per family; the stable mode forms hold well beyond this
+
+_DISTRIBUTION_FIELDS = (
+    "mass",
+    "bending_stiffness",
+    "torsion_stiffness",
+    "chord",
+    "cg_offset",
+    "centroid_offset",
+    "axis_offset",
+    "mass_gyration2",
+    "area_gyration2",
+)
+
+
+@dataclass(frozen=True)
+class WingDefinition:
+    """A thin-beam wing (leading-edge spar) in bending w and torsion gamma.
+
+    Attributes (nondimensional; distributions are numbers, {xi, values} tables or callables):
+        mass: m-hat(xi), mass per length over m_0.
+        bending_stiffness: EI-hat(xi).
+        torsion_stiffness: GJ-hat(xi).
+        chord: c-hat = c/R.
+        cg_offset: e/c, CG ahead of the EA (Eq. 1: -0.10).
+        centroid_offset: e_A/c, area centroid ahead of the EA (Eq. 2: -0.10).
+        axis_offset: e_O/c, EA ahead of the feathering axis (Eq. 3: +0.10).
+        mass_gyration2: k_m^2/c^2, polar mass radius of gyration about the EA (Eq. 4).
+        area_gyration2: k_A^2/c^2, polar area radius of gyration about the EA (Eq. 5).
+        torsion_bending_ratio: omega_gamma1/omega_w1 (Table 2: 2.84).
+        bending_modes, torsion_modes: N_w and N_gamma.
+        kinematics: the shapes phi-hat, theta-hat (Table 2: harmonic).
+        damping: ModalDamping(zeta) (the paper's 2 zeta I) or MatrixDamping.
+    """
+
+    mass: dist.Distribution = 1.0
+    bending_stiffness: dist.Distribution = 1.0
+    torsion_stiffness: dist.Distribution = 1.0
+    chord: dist.Distribution = 0.25
+    cg_offset: dist.Distribution = -0.10
+    centroid_offset: dist.Distribution = -0.10
+    axis_offset: dist.Distribution = 0.10
+    mass_gyration2: dist.Distribution = 0.068
+    area_gyration2: dist.Distribution = 0.068
+    torsion_bending_ratio: float = 2.84
+    bending_modes: int = 2
+    torsion_modes: int = 1
+    kinematics: Kinematics = field(default=HARMONIC)
+    damping: Damping = field(default=UNDAMPED)
+
+    def __post_init__(self):
+        for name in _DISTRIBUTION_FIELDS:
+            object.__setattr__(self, name, dist.as_distribution(f"wing.{name}", getattr(self, name)))
+        for name in ("mass", "bending_stiffness", "torsion_stiffness", "chord"):
+            dist.require_positive(f"wing.{name}", getattr(self, name))
+        dist.require_non_negative("wing.mass_gyration2", self.mass_gyration2)
+        dist.require_non_negative("wing.area_gyration2", self.area_gyration2)
+        self._check_gyration_exceeds_offset()
+        self._check_modes()
+        ratio = self.torsion_bending_ratio
+        if isinstance(ratio, bool) or not isinstance(ratio, (int, float)) or not math.isfinite(ratio) or ratio <= 0.0:
+            raise ParameterError("wing.torsion_bending_ratio", ratio, "must be a finite number > 0")
+        if not isinstance(self.kinematics, Kinematics):
+            raise ParameterError("kinematics", self.kinematics, "must be a flapwing.modal.Kinematics")
+        if not isinstance(self.damping, (ModalDamping, MatrixDamping)):
+            raise ParameterError("damping", self.damping, "must be ModalDamping or MatrixDamping")
+        if isinstance(self.damping, MatrixDamping) and len(self.damping.matrix) != self.mode_count:
+            raise ParameterError("damping.matrix", f"{len(self.damping.matrix)} x {len(self.damping.matrix)}",
+                                 f"must be {self.mode_count} x {self.mode_count} (N_gamma + N_w)")
+
+    def _check_gyration_exceeds_offset(self):
+        # m (k_m^2 - e^2) is the section's polar inertia about its own CG: it cannot be < 0.
+        xi = dist.check_points()
+        deficit = self.mass_gyration2(xi) - self.cg_offset(xi) ** 2
+        if np.any(deficit < -1e-15):
+            worst = int(np.argmin(deficit))
+            raise ParameterError("wing.mass_gyration2", self.mass_gyration2.describe(),
+                                 f"k_m^2/c^2 must be >= (e/c)^2 = {self.cg_offset(xi)[worst] ** 2:g} "
+                                 f"(at xi = {xi[worst]:g}): the inertia about the CG cannot be negative")
+
+    def _check_modes(self):
+        for name in ("bending_modes", "torsion_modes"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_MODES:
+                raise ParameterError(f"modes.{name.split('_')[0]}", value, f"must be an integer in 0..{MAX_MODES}")
+        if self.bending_modes + self.torsion_modes == 0:
+            raise ParameterError("modes", (0, 0), "need at least one bending or torsion mode")
+
+    @property
+    def mode_count(self) -> int:
+        return self.bending_modes + self.torsion_modes
+
+    def with_modes(self, bending: int, torsion: int) -> "WingDefinition":
+        """The same wing with N_w, N_gamma changed (a damping matrix cannot follow)."""
+        return replace(self, bending_modes=bending, torsion_modes=torsion)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(sorted({b for name in _DISTRIBUTION_FIELDS for b in getattr(self, name).breakpoints}))
+
+    def describe(self) -> dict:
+        """Every input, JSON-serialisable, for result metadata."""
+        record = {name: getattr(self, name).describe() for name in _DISTRIBUTION_FIELDS}
+        record.update(torsion_bending_ratio=self.torsion_bending_ratio, bending_modes=self.bending_modes,
+                      torsion_modes=self.torsion_modes, kinematics=self.kinematics.describe(),
+                      damping=self.damping.describe())
+        return record
+
+
+def baseline(**overrides) -> WingDefinition:
+    """Table 2: N_w = 2, N_gamma = 1, uniform, c = R/4, Eqs. (1-5), ratio 2.84, harmonic."""
+    return WingDefinition(**overrides)
+
+
+def field_names() -> tuple[str, ...]:
+    return tuple(f.name for f in fields(WingDefinition))
