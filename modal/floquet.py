@@ -193,13 +193,17 @@ class PeriodicStiffness:
         """Kernel arguments for ``steps`` steps over the period (or its first half)."""
         key = (int(steps), half_period)
         if key not in self._tables:
-            plan = schedule(key[0], self.period / 2.0 if half_period else self.period)
-            c0, c1, c2 = self.coefficient_terms(plan.kick_times)
-            w = plan.kick_weights[:, None, None]
-            integral, decay = self._damped_drifts(plan.drifts)
-            self._tables[key] = (self.strain, plan.kick_weights, w * c0, w * c1, w * c2, plan.drifts,
-                                 self.damping_matrix is not None, integral, decay)
+            self._tables[key] = self.interval_tables(0.0, self.period / 2.0 if half_period else self.period, key[0])
         return self._tables[key]
+
+    def interval_tables(self, start: float, length: float, steps: int):
+        """Kernel arguments for ``steps`` steps over [start, start + length]."""
+        plan = schedule(int(steps), float(length))
+        c0, c1, c2 = self.coefficient_terms(start + plan.kick_times)
+        w = plan.kick_weights[:, None, None]
+        integral, decay = self._damped_drifts(plan.drifts)
+        return (self.strain, plan.kick_weights, w * c0, w * c1, w * c2, plan.drifts,
+                self.damping_matrix is not None, integral, decay)
 
     def _damped_drifts(self, drifts: np.ndarray):
         n = self.system.size

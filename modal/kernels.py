@@ -17,10 +17,10 @@ from numba import njit, prange
 
 from .lapack import eigenvalues_into, workspace
 
-LANES = 8
+LANES = 32
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def propagate_block(strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay, s2, phi, y, p):
     """Advance (y, p), each (n, columns, lanes), over the whole schedule, in place."""
     n, columns, lanes = y.shape

@@ -72,8 +72,8 @@ def torsion_mode(i: int, xi, derivative: int = 0) -> np.ndarray:
 
 def bending_modes(count: int, xi, derivative: int = 0) -> np.ndarray:
     """Array (count, len(xi)) of bending mode derivatives."""
-    return np.array([bending_mode(j, xi, derivative) for j in range(1, count + 1)]).reshape(count, -1)
+    return np.array([bending_mode(j, xi, derivative) for j in range(1, count + 1)]).reshape(count, np.size(xi))
 
 
 def torsion_modes(count: int, xi, derivative: int = 0) -> np.ndarray:
-    return np.array([torsion_mode(i, xi, derivative) for i in range(1, count + 1)]).reshape(count, -1)
+    return np.array([torsion_mode(i, xi, derivative) for i in range(1, count + 1)]).reshape(count, np.size(xi))

@@ -1,0 +1,128 @@
+"""Time responses of Eq. (36) from a tip perturbation (Figs. 9, 10, 13).
+
+The response is exact to the splitting error: the fundamental matrix Phi(tau_j) is built
+at M sample times over one period T of K(tau), and z(k T + tau_j) = Phi(tau_j) Q^k z(0).
+Tip values: w-hat(1) = chi_w(1) . q_w, gamma-hat(1) = chi_gamma(1) . q_gamma (Eqs. 17-18).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg
+
+from . import kernels
+from .errors import ParameterError
+from .floquet import FlightCondition, PeriodicStiffness, SolverSettings
+from .results import to_json, write_json_atomic, write_npz_atomic
+from .wing import WingDefinition
+
+
+@dataclass
+class TimeResponse:
+    """Tip bending w-hat and torsion gamma-hat against tau, with the modal states."""
+
+    tau: np.ndarray
+    tip_bending: np.ndarray
+    tip_torsion: np.ndarray
+    modal: np.ndarray            # (len(tau), n): q = (q_gamma, q_w)
+    flap_rate: np.ndarray        # phi-hat*(tau): its sign marks down- and upstrokes
+    metadata: dict = field(default_factory=dict)
+
+    def stroke_bands(self) -> list[tuple[float, float, str]]:
+        """(start, end, "down" | "up") intervals: downstroke while phi-hat decreases."""
+        rate = self.flap_rate.copy()
+        for index in np.flatnonzero(rate == 0.0)[::-1]:  # a turning point belongs to the next half-stroke
+            rate[index] = rate[min(index + 1, rate.size - 1)]
+        down = rate < 0.0
+        edges = np.flatnonzero(np.diff(down.astype(np.int8))) + 1
+        starts = np.concatenate([[0], edges])
+        ends = np.concatenate([edges, [self.tau.size - 1]])
+        return [(float(self.tau[a]), float(self.tau[b]), "down" if down[a] else "up") for a, b in zip(starts, ends)]
+
+    def save(self, path) -> Path:
+        path = Path(path).with_suffix(".npz")
+        write_npz_atomic(path, tau=self.tau, tip_bending=self.tip_bending, tip_torsion=self.tip_torsion,
+                         modal=self.modal, flap_rate=self.flap_rate, metadata_json=np.array(to_json(self.metadata)))
+        write_json_atomic(path.with_suffix(".json"), self.metadata)
+        return path
+
+
+def initial_state(stiffness: PeriodicStiffness, perturb: str, amplitude: float) -> np.ndarray:
+    """z(0) = (q, q*) with one first mode set so the tip has ``amplitude``; q* = 0."""
+    system = stiffness.system
+    n_g = system.tip_torsion.size
+    q = np.zeros(system.size)
+    if perturb == "bending":
+        if system.tip_bending.size == 0:
+            raise ParameterError("perturb", perturb, "needs at least one bending mode")
+        q[n_g] = amplitude / system.tip_bending[0]
+    elif perturb == "torsion":
+        if n_g == 0:
+            raise ParameterError("perturb", perturb, "needs at least one torsion mode")
+        q[0] = amplitude / system.tip_torsion[0]
+    else:
+        raise ParameterError("perturb", perturb, "must be 'bending' or 'torsion'")
+    return np.concatenate([q, np.zeros(system.size)])
+
+
+def tip_response(wing: WingDefinition, condition: FlightCondition, perturb: str = "bending", amplitude: float = 0.01,
+                 periods: float = 10.0, samples_per_period: int | None = None,
+                 settings: SolverSettings = SolverSettings()) -> TimeResponse:
+    """Propagate an initial tip deflection (w-hat or gamma-hat = amplitude) over ``periods``."""
+    if not (math.isfinite(periods) and 0.0 < periods <= 10000.0):
+        raise ParameterError("periods", periods, "must be in (0, 10000]")
+    if not (math.isfinite(amplitude) and amplitude != 0.0):
+        raise ParameterError("amplitude", amplitude, "must be finite and non-zero")
+    stiffness = PeriodicStiffness(wing, condition.feather_stroke_deg, condition.flap_stroke_deg)
+    phi, s2 = condition.flap_stroke, condition.cantilever_frequency_ratio**2
+    period = stiffness.period
+    steps = int(stiffness.steps_for(np.array([s2]), np.array([phi]), settings)[0])
+    samples = samples_per_period or max(200, 8 * steps)
+    sub_steps = max(1, math.ceil(steps / samples))
+    n = stiffness.system.size
+
+    fundamentals = np.empty((samples + 1, 2 * n, 2 * n))
+    fundamentals[0] = np.eye(2 * n)
+    width = period / samples
+    for j in range(samples):
+        step = kernels.fundamental_matrix(*stiffness.interval_tables(j * width, width, sub_steps), s2, phi)
+        fundamentals[j + 1] = step @ fundamentals[j]
+    monodromy = fundamentals[-1]
+
+    to_u, from_u = _coordinate_change(stiffness)
+    z0 = to_u @ initial_state(stiffness, perturb, amplitude)
+    total = int(math.ceil(periods * 2.0 * math.pi / period - 1e-12))
+    states, taus = [], []
+    current = z0
+    for k in range(total):
+        states.append(np.einsum("jab,b->ja", fundamentals[:-1], current))
+        taus.append(k * period + width * np.arange(samples))
+        current = monodromy @ current
+    states.append(current[None, :])
+    taus.append(np.array([total * period]))
+    tau = np.concatenate(taus)
+    keep = tau <= periods * 2.0 * math.pi + 1e-9
+    tau, u_states = tau[keep], np.concatenate(states)[keep]
+    z = np.exp(-stiffness.zeta * tau)[:, None] * (u_states @ from_u.T)
+    q = z[:, :n]
+    tip_bending, tip_torsion = stiffness.system.tip_displacements(q)
+    metadata = {"inputs": {**asdict(condition), "wing": wing.describe(), "perturb": perturb, "amplitude": amplitude,
+                           "periods": periods},
+                "steps_per_period": steps, "samples_per_period": samples,
+                "downstroke": "phi-hat decreasing (phi-hat* < 0)"}
+    return TimeResponse(tau, tip_bending, tip_torsion, q, wing.kinematics.flap_rate(tau), metadata)
+
+
+def _coordinate_change(stiffness: PeriodicStiffness):
+    """(q, q*) -> (u, u*) at tau = 0 and its inverse, u = L^T q e^(zeta tau)."""
+    n = stiffness.system.size
+    lower_t = stiffness.system.cholesky.T
+    zeta = stiffness.zeta
+    to_u = np.block([[lower_t, np.zeros((n, n))], [zeta * lower_t, lower_t]])
+    inverse_t = scipy.linalg.solve_triangular(lower_t, np.eye(n), lower=False)
+    from_u = np.block([[inverse_t, np.zeros((n, n))], [-zeta * inverse_t, inverse_t]])
+    return to_u, from_u

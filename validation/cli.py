@@ -1,0 +1,191 @@
+"""The ``flapwing`` command: floquet, diagram, response, figures, benchmark."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from flapwing.modal.errors import ParameterError
+
+
+def _modes(text: str) -> tuple[int, int]:
+    try:
+        bending, torsion = (int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--modes {text!r}: expected NW,NG, e.g. 2,1") from None
+    return bending, torsion
+
+
+def _wing_options(parser: argparse.ArgumentParser, theta: bool = True) -> None:
+    parser.add_argument("--wing", type=Path, help="wing definition TOML (default: the paper's Table 2 baseline)")
+    parser.add_argument("--modes", type=_modes, help="bending,torsion mode counts N_w,N_gamma (default 2,1)")
+    parser.add_argument("--zeta", type=float, help="the paper's modal damping ratio zeta (2 zeta I)")
+    if theta:
+        parser.add_argument("--theta", type=float, default=0.0, help="feathering stroke Theta, deg (default 0)")
+
+
+def load_wing_from_args(args):
+    from flapwing.modal.config import load_wing
+    from flapwing.modal.damping import ModalDamping
+    from flapwing.modal.wing import baseline
+
+    wing = load_wing(args.wing) if args.wing else baseline()
+    if args.modes is not None:
+        wing = replace(wing, bending_modes=args.modes[0], torsion_modes=args.modes[1])
+    if args.zeta is not None:
+        wing = replace(wing, damping=ModalDamping(args.zeta))
+    return wing
+
+
+def command_floquet(args) -> int:
+    from flapwing.modal.floquet import FlightCondition, floquet
+
+    result = floquet(load_wing_from_args(args), FlightCondition(args.phi, args.ratio, args.theta))
+    record = result.to_dict()
+    if args.json:
+        print(json.dumps(record, indent=2))
+    else:
+        print(f"max|mu| = {record['max_multiplier']:.8f}  growth/period = {record['growth_per_period']:.6g}  "
+              f"{'stable' if record['stable'] else 'UNSTABLE'}  (Phi = {args.phi:g} deg, s = {args.ratio:g}, Theta = {args.theta:g} deg)")
+    return 0
+
+
+def command_diagram(args) -> int:
+    from tqdm import tqdm
+
+    from flapwing.modal.diagram import checkpoint_rows, compute_diagram, paper_axes
+
+    from . import plotting
+
+    wing = load_wing_from_args(args)
+    strokes, ratios = paper_axes(args.grid, args.max_stroke, args.max_ratio)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoint = out / "diagram.partial.npz"
+    resumed = checkpoint_rows(checkpoint)
+    bar = tqdm(total=ratios.size, unit="row", desc="Floquet", file=sys.stderr, initial=0, disable=args.quiet)
+
+    def progress(done, total):
+        bar.update(done - bar.n)
+
+    try:
+        diagram = compute_diagram(wing, args.theta, strokes, ratios, checkpoint=checkpoint, progress=progress)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"\ninterrupted: {checkpoint_rows(checkpoint)} of {ratios.size} rows kept in {checkpoint}; "
+              "rerun the same command to resume", file=sys.stderr)
+        return 130
+    bar.close()
+    diagram.metadata["resumed_rows"] = resumed
+    path = diagram.save(out / "diagram.npz")
+    checkpoint.unlink(missing_ok=True)
+    fig, axes = plotting.figure_grid(1, 1, width=5.0, height=4.2)
+    title = f"N_w={wing.bending_modes}, N_γ={wing.torsion_modes}, Θ={args.theta:g}°"
+    plotting.draw_diagram(axes[0, 0], diagram, title)
+    if args.fliers:
+        plotting.draw_fliers(axes[0, 0], max_ratio=args.max_ratio)
+    plotting.save_figure(fig, out / "diagram.png")
+    print(f"{path} ({diagram.unstable.mean() * 100:.2f} % unstable, {diagram.metadata['elapsed_seconds']:.1f} s); "
+          f"figure {out / 'diagram.png'}")
+    return 0
+
+
+def command_response(args) -> int:
+    from flapwing.modal.floquet import FlightCondition
+    from flapwing.modal.response import tip_response
+
+    from . import plotting
+
+    wing = load_wing_from_args(args)
+    condition = FlightCondition(args.phi, args.ratio, args.theta)
+    response = tip_response(wing, condition, args.perturb, args.amplitude, args.periods)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = response.save(out / "response.npz")
+    fig, axes = plotting.figure_grid(1, 1, width=6.0, height=3.0)
+    plotting.draw_response(axes[0, 0], response, title=f"Φ={args.phi:g}°, s={args.ratio:g}, Θ={args.theta:g}°")
+    axes[0, 0].legend(fontsize=8)
+    plotting.save_figure(fig, out / "response.png")
+    print(f"{path}; figure {out / 'response.png'}")
+    return 0
+
+
+def command_figures(args) -> int:
+    from .paper_figures import FIGURES, regenerate
+
+    only = args.only.split(",") if args.only else None
+    for name in only or []:
+        if name not in FIGURES:
+            raise ParameterError("--only", name, f"unknown figure; choose from {', '.join(FIGURES)}")
+    notes = regenerate(args.out, args.grid, only, progress=lambda message: print(message, file=sys.stderr))
+    print(f"wrote {len(notes)} figures and {Path(args.out) / 'README.md'}")
+    return 0
+
+
+def command_benchmark(args) -> int:
+    from .benchmark import run_benchmark
+
+    report = run_benchmark(args.grid, args.sample, args.out)
+    print(json.dumps(report, indent=2))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="flapwing", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    p = commands.add_parser("floquet", help="Floquet multipliers at one point (Eqs. 41-43)")
+    p.add_argument("--phi", type=float, required=True, help="flapping stroke Phi, deg")
+    p.add_argument("--ratio", type=float, required=True, help="normalised cantilever frequency omega_w1/omega")
+    _wing_options(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(handler=command_floquet)
+
+    p = commands.add_parser("diagram", help="stability diagram over Phi and omega_w1/omega")
+    p.add_argument("--grid", type=int, default=601, help="points per side (paper: 601)")
+    p.add_argument("--max-stroke", type=float, default=180.0, help="largest Phi, deg (default 180)")
+    p.add_argument("--max-ratio", type=float, default=4.0, help="largest omega_w1/omega (default 4)")
+    _wing_options(p)
+    p.add_argument("--fliers", action="store_true", help="overlay Table 1's fliers and mechanisms")
+    p.add_argument("--out", type=Path, default=Path("runs/diagram"), help="output folder")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=command_diagram)
+
+    p = commands.add_parser("response", help="tip-perturbation time response (Figs. 9, 10, 13)")
+    p.add_argument("--phi", type=float, required=True)
+    p.add_argument("--ratio", type=float, required=True)
+    _wing_options(p)
+    p.add_argument("--perturb", choices=("bending", "torsion"), default="bending")
+    p.add_argument("--amplitude", type=float, default=0.01, help="initial tip w-hat or gamma-hat (default 0.01)")
+    p.add_argument("--periods", type=float, default=10.0, help="flap periods to propagate")
+    p.add_argument("--out", type=Path, default=Path("runs/response"))
+    p.set_defaults(handler=command_response)
+
+    p = commands.add_parser("figures", help="regenerate the paper's Figs. 8-18 and Table 1")
+    p.add_argument("--out", type=Path, default=Path("runs/figures"))
+    p.add_argument("--grid", type=int, default=601)
+    p.add_argument("--only", help="comma-separated subset, e.g. fig08,fig12")
+    p.set_defaults(handler=command_figures)
+
+    p = commands.add_parser("benchmark", help="time diagrams against a solve_ivp-per-point baseline")
+    p.add_argument("--grid", type=int, default=601)
+    p.add_argument("--sample", type=int, default=100, help="points for the solve_ivp loop and the reference")
+    p.add_argument("--out", type=Path, default=Path("runs/benchmark.json"))
+    p.set_defaults(handler=command_benchmark)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except ParameterError as error:
+        print(f"flapwing: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

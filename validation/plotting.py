@@ -1,0 +1,96 @@
+"""Matplotlib drawing in the paper's style: diagrams (unstable shaded), boundaries, responses."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from flapwing.modal.diagram import StabilityDiagram  # noqa: E402
+from flapwing.modal.fliers import TABLE_1  # noqa: E402
+from flapwing.modal.response import TimeResponse  # noqa: E402
+
+UNSTABLE_GRAY = "0.6"
+STROKE_LABEL = r"$\Phi$, deg"
+RATIO_LABEL = r"$\omega_{w1}/\omega$"
+
+
+def shade_unstable(ax, flap_strokes_deg, ratios, unstable, color=UNSTABLE_GRAY):
+    """Unstable points shaded, stable left white, on (Phi, s) axes."""
+    image = np.where(unstable, 1.0, np.nan)
+    ax.pcolormesh(flap_strokes_deg, ratios, image, shading="nearest", cmap=matplotlib.colors.ListedColormap([color]),
+                  vmin=0.0, vmax=1.0, rasterized=True)
+    style_axes(ax, flap_strokes_deg, ratios)
+
+
+def style_axes(ax, flap_strokes_deg, ratios):
+    ax.set_xlim(flap_strokes_deg[0], flap_strokes_deg[-1])
+    ax.set_ylim(ratios[0], ratios[-1])
+    ax.set_xlabel(STROKE_LABEL)
+    ax.set_ylabel(RATIO_LABEL)
+    if flap_strokes_deg[-1] == 180.0:
+        ax.set_xticks(np.arange(0, 181, 30))
+
+
+def draw_diagram(ax, diagram: StabilityDiagram, title: str | None = None):
+    shade_unstable(ax, diagram.flap_strokes_deg, diagram.ratios, diagram.unstable)
+    if title:
+        ax.set_title(title, fontsize=10)
+
+
+def draw_boundaries(ax, flap_strokes_deg, curves: dict[str, np.ndarray], color="k", linewidth=0.8):
+    for curve in curves.values():
+        ax.plot(flap_strokes_deg, curve, color=color, linewidth=linewidth)
+
+
+def draw_fliers(ax, fliers=TABLE_1, max_ratio: float = 4.0):
+    """Table 1 on the (Phi, s) plane: boxes where both are known, bands where only Phi is."""
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for index, flier in enumerate(fliers):
+        color = colors[index % len(colors)]
+        low, high = flier.flap_stroke_deg
+        high = min(high, 180.0)
+        if flier.cantilever_frequency_ratio is None:
+            ax.plot([low, high], [0.03 + 0.05 * index] * 2, color=color, linewidth=3, solid_capstyle="butt",
+                    label=f"{flier.name} (Φ only)")
+            continue
+        s_low, s_high = flier.cantilever_frequency_ratio
+        s_high = max_ratio if s_high is None else min(s_high, max_ratio)
+        s_low = min(s_low, max_ratio - 0.08)
+        if low == high and s_low == s_high:
+            ax.plot(low, s_low, "o", color=color, label=flier.name)
+        else:
+            width = max(high - low, 1.5)
+            ax.add_patch(matplotlib.patches.Rectangle((low - (width - (high - low)) / 2, s_low), width,
+                                                      max(s_high - s_low, 0.08), fill=False, edgecolor=color,
+                                                      linewidth=1.5, label=flier.name))
+    ax.legend(fontsize=6, loc="upper left", framealpha=0.85)
+
+
+def draw_response(ax, response: TimeResponse, show_torsion: bool = True, title: str | None = None):
+    """Tip w-hat (black) and gamma-hat (gray) against flap periods; upstrokes shaded."""
+    periods = response.tau / (2.0 * np.pi)
+    for start, end, kind in response.stroke_bands():
+        if kind == "up":
+            ax.axvspan(start / (2 * np.pi), end / (2 * np.pi), color="0.88", linewidth=0)
+    ax.plot(periods, response.tip_bending, color="k", linewidth=0.9, label=r"$\hat w$ tip")
+    if show_torsion and response.modal.shape[1] > response.tip_bending.ndim and np.any(response.tip_torsion):
+        ax.plot(periods, response.tip_torsion, color="0.5", linewidth=0.9, label=r"$\hat\gamma$ tip")
+    ax.set_xlim(periods[0], periods[-1])
+    ax.set_xlabel("flap periods")
+    if title:
+        ax.set_title(title, fontsize=9)
+
+
+def figure_grid(rows: int, columns: int, width: float = 3.3, height: float = 3.0):
+    fig, axes = plt.subplots(rows, columns, figsize=(width * columns, height * rows), squeeze=False,
+                             constrained_layout=True)
+    return fig, axes
+
+
+def save_figure(fig, path) -> None:
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
