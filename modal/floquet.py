@@ -15,8 +15,10 @@ bandwidth of the kinematics, so cheap and expensive points cost what they need.
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.linalg
@@ -232,11 +234,29 @@ def max_multipliers(stiffness: PeriodicStiffness, flap_strokes_deg, ratios, sett
     if reversible:  # the schedule covers half the period: half the steps, same step size
         steps = np.maximum(1, (steps + 1) // 2)
     result = np.empty(phi.size)
+    jobs = []
     for count in np.unique(steps):
         chosen = np.flatnonzero(steps == count)
-        result[chosen] = kernels.max_multiplier_batch(*stiffness.tables(int(count), reversible), s2[chosen],
-                                                      phi[chosen], reversible)
+        tables = stiffness.tables(int(count), reversible)
+        for start in range(0, chosen.size, _CHUNK):
+            jobs.append((tables, chosen[start:start + _CHUNK]))
+
+    def run(job):
+        tables, chosen = job
+        result[chosen] = kernels.max_multiplier_batch(tables, s2[chosen], phi[chosen], reversible)
+
+    # the most expensive chunks first, so that no thread is left alone with one at the end
+    jobs.sort(key=lambda job: -job[0][1].size)
+    list(_pool().map(run, jobs))
     return stiffness.to_flap_period(result), steps
+
+
+_CHUNK = 2048  # points per kernel call: big enough to amortise the call, small enough to balance
+
+
+@lru_cache(maxsize=1)
+def _pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="flapwing-floquet")
 
 
 @dataclass
@@ -290,7 +310,7 @@ def floquet(wing: WingDefinition, condition: FlightCondition, settings: SolverSe
     phi, s2 = condition.flap_stroke, condition.cantilever_frequency_ratio**2
     if steps is None:
         steps = int(stiffness.steps_for(np.array([s2]), np.array([phi]), settings)[0])
-    monodromy_u = kernels.fundamental_matrix(*stiffness.tables(steps), s2, phi)
+    monodromy_u = kernels.fundamental_matrix(stiffness.tables(steps), s2, phi)
     repeats = int(round(2.0 * math.pi / stiffness.period))
     monodromy_u = np.linalg.matrix_power(monodromy_u, repeats)
     monodromy = _to_paper_state(stiffness, monodromy_u)

@@ -5,7 +5,13 @@ the kick weight w_k folded into the tables C0, C1, C2 (built by floquet.py from 
 exact kinematics): the kernels know nothing of the physics and only do algebra.
 
 Points are processed in blocks of LANES with the point index innermost, so the
-per-kick algebra runs in SIMD lanes across points; blocks run in parallel threads.
+per-kick algebra runs in SIMD lanes across points. The kernels release the GIL and
+floquet.py runs chunks of points on a thread pool. Undamped and matrix-damped drifts
+are separate kernels because each is compiled on first use only (the damped one alone
+took ~10 s to compile inside a shared kernel).
+
+Tables are the tuple (strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral,
+drift_decay) made by ``PeriodicStiffness.tables``.
 """
 
 from __future__ import annotations
@@ -13,7 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .lapack import eigenvalues_into, workspace
 
@@ -21,45 +27,58 @@ LANES = 32
 
 
 @njit(cache=True, fastmath={"contract"})
-def propagate_block(strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay, s2, phi, y, p):
+def _kick(k, strain, kick_weights, c0, c1, c2, s2, phi, stiff, y, p):
+    n, columns, lanes = y.shape
+    for i in range(n):
+        for j in range(n):
+            weighted_strain = kick_weights[k] * strain[i, j]
+            a, b, c = c0[k, i, j], c1[k, i, j], c2[k, i, j]
+            for lane in range(lanes):
+                stiff[i, j, lane] = weighted_strain * s2[lane] + a + phi[lane] * (b + phi[lane] * c)
+    for i in range(n):
+        for col in range(columns):
+            for j in range(n):
+                for lane in range(lanes):
+                    p[i, col, lane] -= stiff[i, j, lane] * y[j, col, lane]
+
+
+@njit(cache=True, fastmath={"contract"})
+def propagate_block(strain, kick_weights, c0, c1, c2, drifts, s2, phi, y, p):
     """Advance (y, p), each (n, columns, lanes), over the whole schedule, in place."""
     n, columns, lanes = y.shape
     stiff = np.empty((n, n, lanes))
-    scratch = np.empty((n, columns, lanes))
     last = kick_weights.shape[0] - 1
     for k in range(last + 1):
-        for i in range(n):
-            for j in range(n):
-                weighted_strain = kick_weights[k] * strain[i, j]
-                a, b, c = c0[k, i, j], c1[k, i, j], c2[k, i, j]
-                for lane in range(lanes):
-                    stiff[i, j, lane] = weighted_strain * s2[lane] + a + phi[lane] * (b + phi[lane] * c)
-        for i in range(n):
-            for col in range(columns):
-                for j in range(n):
-                    for lane in range(lanes):
-                        p[i, col, lane] -= stiff[i, j, lane] * y[j, col, lane]
+        _kick(k, strain, kick_weights, c0, c1, c2, s2, phi, stiff, y, p)
         if k == last:
             break
-        if damped:
-            # exact flow of y* = p, p* = -C p over the drift: y += I_k p, p = E_k p
-            for i in range(n):
+        d = drifts[k]
+        for i in range(n):
+            for col in range(columns):
+                for lane in range(lanes):
+                    y[i, col, lane] += d * p[i, col, lane]
+
+
+@njit(cache=True, fastmath={"contract"})
+def propagate_block_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay, s2, phi, y, p):
+    """As propagate_block, with the exact drift of y* = p, p* = -C p: y += I_k p, p = E_k p."""
+    n, columns, lanes = y.shape
+    stiff = np.empty((n, n, lanes))
+    new_p = np.empty((n, columns, lanes))
+    last = kick_weights.shape[0] - 1
+    for k in range(last + 1):
+        _kick(k, strain, kick_weights, c0, c1, c2, s2, phi, stiff, y, p)
+        if k == last:
+            break
+        new_p[:] = 0.0
+        for i in range(n):
+            for j in range(n):
+                integral, decay = drift_integral[k, i, j], drift_decay[k, i, j]
                 for col in range(columns):
                     for lane in range(lanes):
-                        acc_y = 0.0
-                        acc_p = 0.0
-                        for j in range(n):
-                            acc_y += drift_integral[k, i, j] * p[j, col, lane]
-                            acc_p += drift_decay[k, i, j] * p[j, col, lane]
-                        y[i, col, lane] += acc_y
-                        scratch[i, col, lane] = acc_p
-            p[:, :, :] = scratch
-        else:
-            d = drifts[k]
-            for i in range(n):
-                for col in range(columns):
-                    for lane in range(lanes):
-                        y[i, col, lane] += d * p[i, col, lane]
+                        y[i, col, lane] += integral * p[j, col, lane]
+                        new_p[i, col, lane] += decay * p[j, col, lane]
+        p[:] = new_p
 
 
 @njit(cache=True)
@@ -73,80 +92,100 @@ def _identity_block(n, lanes):
 
 
 @njit(cache=True)
-def fundamental_matrix(strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay, s2, phi):
-    """Fundamental matrix of one point over the schedule, state z = (y, y*), z(0) = I."""
-    n = strain.shape[0]
-    y, p = _identity_block(n, 1)
-    propagate_block(strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay,
-                    np.array([s2]), np.array([phi]), y, p)
-    result = np.empty((2 * n, 2 * n))
-    result[:n, :] = y[:, :, 0]
-    result[n:, :] = p[:, :, 0]
-    return result
+def _lane_max_modulus(y, p, lane, reversible, matrix, buffers):
+    """max |mu| of one lane's fundamental matrix; NaN if LAPACK fails.
 
-
-@njit(cache=True)
-def _max_modulus(buffers):
-    wr, wi = buffers[1], buffers[2]
-    top = 0.0
-    for i in range(wr.shape[0]):
-        top = max(top, math.hypot(wr[i], wi[i]))
-    return top
-
-
-@njit(cache=True)
-def _max_modulus_from_half_period(buffers):
-    """max |mu| from the eigenvalues lambda = (mu + 1/mu)/2 of W (reversible systems)."""
-    wr, wi = buffers[1], buffers[2]
-    top = 0.0
-    for i in range(wr.shape[0]):
-        lam = complex(wr[i], wi[i])
-        root = np.sqrt(lam * lam - 1.0)
-        top = max(top, abs(lam + root), abs(lam - root))
-    return top
-
-
-@njit(cache=True, parallel=True)
-def max_multiplier_batch(strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay, s2, phi,
-                         reversible):
-    """max |mu| per point over the schedule's period, or (reversible) over twice it.
-
-    reversible: the schedule covers half the period T of an even K(tau); with the half-
-    period fundamental matrix [[A, B], [C, D]] the monodromy over [-T/2, T/2] satisfies
-    (Q + Q^-1)/2 ~ blockdiag(W, W^T), W = A D^T + B C^T, so an n x n problem suffices.
+    reversible: (y, p) cover half the period T of an even K(tau); with the half-period
+    fundamental matrix [[A, B], [C, D]] the monodromy over [-T/2, T/2] satisfies
+    (Q + Q^-1)/2 ~ blockdiag(W, W^T), W = A D^T + B C^T, so an n x n problem suffices and
+    each eigenvalue lambda of W gives mu = lambda +- sqrt(lambda^2 - 1).
     """
+    n = y.shape[0]
+    if reversible:
+        for i in range(n):
+            for j in range(n):
+                acc = 0.0
+                for k in range(n):
+                    acc += y[i, k, lane] * p[j, n + k, lane] + y[i, n + k, lane] * p[j, k, lane]
+                matrix[i, j] = acc
+    else:
+        for i in range(n):
+            for j in range(2 * n):
+                matrix[i, j] = y[i, j, lane]
+                matrix[n + i, j] = p[i, j, lane]
+    if eigenvalues_into(matrix, buffers) != 0:
+        return np.nan
+    wr, wi = buffers[1], buffers[2]
+    top = 0.0
+    for i in range(wr.shape[0]):
+        if reversible:
+            lam = complex(wr[i], wi[i])
+            root = np.sqrt(lam * lam - 1.0)
+            top = max(top, abs(lam + root), abs(lam - root))
+        else:
+            top = max(top, math.hypot(wr[i], wi[i]))
+    return top
+
+
+@njit(cache=True, nogil=True)
+def _batch(strain, kick_weights, c0, c1, c2, drifts, s2, phi, reversible):
     n = strain.shape[0]
     count = s2.shape[0]
-    blocks = (count + LANES - 1) // LANES
     result = np.empty(count)
-    for block in prange(blocks):
-        start = block * LANES
+    size = n if reversible else 2 * n
+    buffers = workspace(size)
+    matrix = np.empty((size, size))
+    for start in range(0, count, LANES):
         stop = min(start + LANES, count)
         lanes_s2 = np.zeros(LANES)
         lanes_phi = np.zeros(LANES)
         lanes_s2[: stop - start] = s2[start:stop]
         lanes_phi[: stop - start] = phi[start:stop]
         y, p = _identity_block(n, LANES)
-        propagate_block(strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay,
-                        lanes_s2, lanes_phi, y, p)
-        size = n if reversible else 2 * n
-        buffers = workspace(size)
-        matrix = np.empty((size, size))
+        propagate_block(strain, kick_weights, c0, c1, c2, drifts, lanes_s2, lanes_phi, y, p)
         for lane in range(stop - start):
-            if reversible:
-                for i in range(n):
-                    for j in range(n):
-                        acc = 0.0
-                        for k in range(n):
-                            acc += y[i, k, lane] * p[j, n + k, lane] + y[i, n + k, lane] * p[j, k, lane]
-                        matrix[i, j] = acc
-                info = eigenvalues_into(matrix, buffers)
-                modulus = _max_modulus_from_half_period(buffers)
-            else:
-                matrix[:n, :] = y[:, :, lane]
-                matrix[n:, :] = p[:, :, lane]
-                info = eigenvalues_into(matrix, buffers)
-                modulus = _max_modulus(buffers)
-            result[start + lane] = modulus if info == 0 else np.nan
-        # a failed eigen-solve is NaN, reported by the caller, never a number
+            result[start + lane] = _lane_max_modulus(y, p, lane, reversible, matrix, buffers)
     return result
+
+
+@njit(cache=True, nogil=True)
+def _batch_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay, s2, phi):
+    n = strain.shape[0]
+    count = s2.shape[0]
+    result = np.empty(count)
+    buffers = workspace(2 * n)
+    matrix = np.empty((2 * n, 2 * n))
+    for start in range(0, count, LANES):
+        stop = min(start + LANES, count)
+        lanes_s2 = np.zeros(LANES)
+        lanes_phi = np.zeros(LANES)
+        lanes_s2[: stop - start] = s2[start:stop]
+        lanes_phi[: stop - start] = phi[start:stop]
+        y, p = _identity_block(n, LANES)
+        propagate_block_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay, lanes_s2, lanes_phi, y, p)
+        for lane in range(stop - start):
+            result[start + lane] = _lane_max_modulus(y, p, lane, False, matrix, buffers)
+    return result
+
+
+def max_multiplier_batch(tables, s2: np.ndarray, phi: np.ndarray, reversible: bool) -> np.ndarray:
+    """max |mu| over the schedule's period at each point (s2[i], phi[i]); NaN on failure."""
+    strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay = tables
+    if damped:
+        if reversible:
+            raise ValueError("a damped system is not time-reversible")
+        return _batch_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay, s2, phi)
+    return _batch(strain, kick_weights, c0, c1, c2, drifts, s2, phi, reversible)
+
+
+def fundamental_matrix(tables, s2: float, phi: float) -> np.ndarray:
+    """Fundamental matrix of one point over the schedule, state z = (y, y*), z(0) = I."""
+    strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay = tables
+    n = strain.shape[0]
+    y, p = _identity_block(n, 1)
+    s2_lane, phi_lane = np.array([float(s2)]), np.array([float(phi)])
+    if damped:
+        propagate_block_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay, s2_lane, phi_lane, y, p)
+    else:
+        propagate_block(strain, kick_weights, c0, c1, c2, drifts, s2_lane, phi_lane, y, p)
+    return np.concatenate([y[:, :, 0], p[:, :, 0]])

@@ -89,7 +89,7 @@ def tip_response(wing: WingDefinition, condition: FlightCondition, perturb: str 
     fundamentals[0] = np.eye(2 * n)
     width = period / samples
     for j in range(samples):
-        step = kernels.fundamental_matrix(*stiffness.interval_tables(j * width, width, sub_steps), s2, phi)
+        step = kernels.fundamental_matrix(stiffness.interval_tables(j * width, width, sub_steps), s2, phi)
         fundamentals[j + 1] = step @ fundamentals[j]
     monodromy = fundamentals[-1]
 
