@@ -108,12 +108,16 @@ def rounded_square_shape(sharpness: float, samples: int = 256) -> FourierShape:
     return shape_from_samples("kinematics.feather", np.tanh(sharpness * np.sin(tau)) / math.tanh(sharpness))
 
 
+_HARMONIC_FLAP = FourierShape((0.0, 1.0), (0.0, 0.0))
+_HARMONIC_FEATHER = FourierShape((0.0, 0.0), (0.0, 1.0))
+
+
 @dataclass(frozen=True)
 class Kinematics:
     """Flapping and feathering shapes; the strokes Phi and Theta are given per analysis."""
 
-    flap: FourierShape = FourierShape((0.0, 1.0), (0.0, 0.0))
-    feather: FourierShape = FourierShape((0.0, 0.0), (0.0, 1.0))
+    flap: FourierShape = _HARMONIC_FLAP
+    feather: FourierShape = _HARMONIC_FEATHER
 
     def flap_rate(self, tau):
         """phi-hat*(tau)."""
@@ -131,6 +135,14 @@ class Kinematics:
         """theta-hat*(tau)."""
         return self.feather.derivative(tau, 1)
 
+    def scalar_state(self, tau: float) -> tuple[float, float, float, float]:
+        """(phi-hat*, phi-hat**, theta-hat, theta-hat*) at one tau, cheaply (for ODE right-hand sides)."""
+        if self.is_harmonic():
+            c, s = math.cos(tau), math.sin(tau)
+            return -s, -c, s, c
+        return (float(self.flap.derivative(tau, 1)), float(self.flap.derivative(tau, 2)),
+                float(self.feather.derivative(tau, 0)), float(self.feather.derivative(tau, 1)))
+
     def period(self, flap_stroke: float, feather_stroke: float) -> float:
         """Shortest period of the stiffness K(tau) of Eq. (36): pi or 2 pi.
 
@@ -143,7 +155,11 @@ class Kinematics:
         return math.pi if (flap_ok and feather_ok) else 2.0 * math.pi
 
     def is_harmonic(self) -> bool:
-        return self == Kinematics()
+        return self._harmonic
+
+    def __post_init__(self):
+        # cached: equality of the Fourier tuples is too slow for an ODE right-hand side
+        object.__setattr__(self, "_harmonic", self.flap == _HARMONIC_FLAP and self.feather == _HARMONIC_FEATHER)
 
     def describe(self):
         if self.is_harmonic():

@@ -1,9 +1,10 @@
 """Independent reference: Eq. (41) integrated by scipy's DOP853 in the paper's coordinates.
 
 No splitting, no mass normalisation, no half-period or damping reduction: the first-order
-system z* = [[0, I], [-K(tau), -D]] z with K from Eq. (36) is integrated over the full
-flap period 2 pi from z(0) = I. It is ~1000x slower than the splitting kernels and is
-used to check them (tests, ``flapwing benchmark``).
+system z* = A(tau) z, A = [[0, I], [-K(tau), -D]], with K(tau) assembled from the Eq. (36)
+matrices K_omega, K_phi**c, ... (each mass^-1 S, precomputed) and the scalar coefficient
+functions, is integrated over the full flap period 2 pi from z(0) = I. This is also the
+"plain solve_ivp per point" baseline of ``flapwing benchmark``.
 """
 
 from __future__ import annotations
@@ -15,42 +16,56 @@ from scipy.integrate import solve_ivp
 
 from .damping import MatrixDamping
 from .floquet import FlightCondition, PeriodicStiffness
+from .matrices import TERM_NAMES
 
 
 def state_matrix_function(stiffness: PeriodicStiffness, condition: FlightCondition):
     """tau -> A(tau) of Eq. (41) for the paper's state (q, q*)."""
-    n = stiffness.system.size
-    phi, ratio = condition.flap_stroke, condition.cantilever_frequency_ratio
+    system = stiffness.system
+    n = system.size
+    phi, theta = condition.flap_stroke, condition.feather_stroke
+    strain = condition.cantilever_frequency_ratio**2 * system.stiffness_matrix("strain")
+    k = {name: system.stiffness_matrix(name) for name in TERM_NAMES}
     damping = stiffness.wing.damping
     if isinstance(damping, MatrixDamping):
-        velocity = -np.linalg.solve(stiffness.system.mass, damping.as_array())
+        velocity = -np.linalg.solve(system.mass, damping.as_array())
     else:
         velocity = -2.0 * stiffness.zeta * np.eye(n)
+    kinematics = stiffness.wing.kinematics
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, n:] = velocity
 
     def state_matrix(tau):
-        a = np.zeros((2 * n, 2 * n))
-        a[:n, n:] = np.eye(n)
-        a[n:, :n] = -stiffness.stiffness(tau, phi, ratio)
-        a[n:, n:] = velocity
+        flap_rate, flap_acc, feather_shape, feather_rate = kinematics.scalar_state(tau)
+        half = 0.5 * theta * feather_shape
+        sin_theta, cos_theta = math.cos(half), -math.sin(half)
+        stiff = (strain - phi * flap_acc * cos_theta * k["flap_acceleration_cos"]
+                 + phi**2 * flap_rate**2 * (k["flap_rate2"] - sin_theta**2 * k["flap_rate2_sin2"]
+                                            + cos_theta**2 * k["flap_rate2_cos2"])
+                 - theta**2 * feather_rate**2 * k["feather_rate2"]
+                 + phi * theta * flap_rate * feather_rate * sin_theta * k["flap_feather_sin"])
+        a[n:, :n] = -stiff
         return a
 
     return state_matrix
 
 
 def reference_monodromy(stiffness: PeriodicStiffness, condition: FlightCondition, rtol: float = 1e-12,
-                        atol: float = 1e-12, period: float = 2.0 * math.pi) -> np.ndarray:
-    """Q over ``period`` by DOP853 at the given tolerances."""
+                        atol: float | None = None, period: float = 2.0 * math.pi) -> np.ndarray:
+    """Q over ``period`` by DOP853 at the given tolerances (atol defaults to rtol)."""
     state_matrix = state_matrix_function(stiffness, condition)
     size = 2 * stiffness.system.size
 
     def rhs(tau, flat):
         return (state_matrix(tau) @ flat.reshape(size, size)).ravel()
 
-    solution = solve_ivp(rhs, (0.0, period), np.eye(size).ravel(), method="DOP853", rtol=rtol, atol=atol)
+    solution = solve_ivp(rhs, (0.0, period), np.eye(size).ravel(), method="DOP853", rtol=rtol,
+                         atol=rtol if atol is None else atol)
     if not solution.success:
         raise RuntimeError(f"reference integration failed: {solution.message}")
     return solution.y[:, -1].reshape(size, size)
 
 
 def reference_max_multiplier(stiffness: PeriodicStiffness, condition: FlightCondition, rtol: float = 1e-12) -> float:
-    return float(np.max(np.abs(np.linalg.eigvals(reference_monodromy(stiffness, condition, rtol=rtol, atol=rtol)))))
+    return float(np.max(np.abs(np.linalg.eigvals(reference_monodromy(stiffness, condition, rtol=rtol)))))
