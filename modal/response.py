@@ -35,8 +35,9 @@ class TimeResponse:
     def stroke_bands(self) -> list[tuple[float, float, str]]:
         """(start, end, "down" | "up") intervals: downstroke while phi-hat decreases."""
         rate = self.flap_rate.copy()
-        for index in np.flatnonzero(rate == 0.0)[::-1]:  # a turning point belongs to the next half-stroke
-            rate[index] = rate[min(index + 1, rate.size - 1)]
+        turning = np.abs(rate) <= 1e-12 * max(np.abs(rate).max(), 1e-300)
+        for index in np.flatnonzero(turning)[::-1]:  # a turning point starts the next half-stroke,
+            rate[index] = rate[index + 1] if index + 1 < rate.size else rate[index - 1]  # the last ends its own
         down = rate < 0.0
         edges = np.flatnonzero(np.diff(down.astype(np.int8))) + 1
         starts = np.concatenate([[0], edges])

@@ -1,0 +1,75 @@
+"""The flapwing command line: JSON output, files, exit codes and error messages."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from flapwing.modal.diagram import StabilityDiagram
+
+
+def run(*arguments, check=True):
+    result = subprocess.run([sys.executable, "-m", "flapwing.validation.cli", *arguments], capture_output=True, text=True)
+    if check and result.returncode != 0:
+        raise AssertionError(result.stderr)
+    return result
+
+
+def test_console_script_is_installed():
+    assert shutil.which("flapwing") is not None
+    assert subprocess.run(["flapwing", "--help"], capture_output=True).returncode == 0
+
+
+def test_floquet_json_has_the_promised_fields():
+    record = json.loads(run("floquet", "--phi", "150", "--ratio", "0.85", "--theta", "120", "--json").stdout)
+    for key in ("max_multiplier", "multipliers", "growth_per_period", "stable", "inputs"):
+        assert key in record
+    assert record["inputs"]["flap_stroke_deg"] == 150.0 and record["inputs"]["feather_stroke_deg"] == 120.0
+    mu = np.array([complex(re, im) for re, im in record["multipliers"]])
+    assert record["max_multiplier"] == pytest.approx(np.abs(mu).max())
+    assert record["growth_per_period"] == pytest.approx(np.log(record["max_multiplier"]))
+    assert record["stable"] is False  # max|mu| = 8.14 here (test_floquet cross-checks it with DOP853)
+
+
+def test_floquet_with_modes_zeta_and_wing_file(tmp_path):
+    wing = tmp_path / "wing.toml"
+    wing.write_text("[wing]\ncg_offset = 0.0\ncentroid_offset = 0.0\n")
+    record = json.loads(run("floquet", "--phi", "150", "--ratio", "0.5", "--modes", "1,1", "--zeta", "0.01",
+                            "--wing", str(wing), "--json").stdout)
+    assert record["inputs"]["wing"]["bending_modes"] == 1 and record["inputs"]["wing"]["cg_offset"] == 0.0
+    assert record["inputs"]["wing"]["damping"] == {"model": "modal", "zeta": 0.01}
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (("floquet", "--phi", "-10", "--ratio", "1"), "flap_stroke_deg (Phi) = -10.0"),
+    (("floquet", "--phi", "90", "--ratio", "-1"), "omega_w1/omega"),
+    (("floquet", "--phi", "90", "--ratio", "nan"), "finite"),
+    (("floquet", "--phi", "90", "--ratio", "1", "--zeta", "-0.2"), "damping.zeta"),
+    (("diagram", "--grid", "1", "--out", "unused"), "grid = 1"),
+])
+def test_bad_input_exits_2_with_a_message(arguments, message):
+    result = run(*arguments, check=False)
+    assert result.returncode == 2
+    assert message in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_bad_wing_file_is_reported(tmp_path):
+    wing = tmp_path / "wing.toml"
+    wing.write_text("[wing]\nchord = 0.25\nspan = 4\n")
+    result = run("floquet", "--phi", "90", "--ratio", "1", "--wing", str(wing), check=False)
+    assert result.returncode == 2 and "wing.span" in result.stderr and "unknown key" in result.stderr
+
+
+def test_diagram_and_response_write_their_files(tmp_path):
+    run("diagram", "--grid", "15", "--theta", "60", "--fliers", "--out", str(tmp_path / "d"), "--quiet")
+    diagram = StabilityDiagram.load(tmp_path / "d" / "diagram.npz")
+    assert diagram.max_multiplier.shape == (15, 15) and np.all(diagram.max_multiplier >= 1 - 1e-9)
+    assert (tmp_path / "d" / "diagram.png").stat().st_size > 1000
+    assert not (tmp_path / "d" / "diagram.partial.npz").exists()
+    run("response", "--phi", "150", "--ratio", "0.85", "--periods", "2", "--out", str(tmp_path / "r"))
+    with np.load(tmp_path / "r" / "response.npz") as data:
+        assert data["tip_bending"][0] == pytest.approx(0.01)

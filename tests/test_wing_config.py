@@ -1,0 +1,108 @@
+"""Wing definitions and TOML input: every bad value is named with its allowed range."""
+
+import math
+
+import pytest
+
+from flapwing.modal.config import load_wing, wing_from_mapping
+from flapwing.modal.damping import MatrixDamping, ModalDamping
+from flapwing.modal.errors import ParameterError
+from flapwing.modal.kinematics import HARMONIC
+from flapwing.modal.wing import baseline
+
+BASELINE_TOML = """
+[wing]                        # Table 2 defaults; offsets in chords, + = ahead of the EA
+chord = 0.25                  # c/R
+cg_offset = -0.10             # e/c
+centroid_offset = -0.10       # e_A/c
+axis_offset = 0.10            # e_O/c
+mass_gyration2 = 0.068        # k_m^2/c^2
+area_gyration2 = 0.068        # k_A^2/c^2
+torsion_bending_ratio = 2.84  # omega_gamma1/omega_w1
+[modes]
+bending = 2
+torsion = 1
+"""
+
+
+def test_issue_example_is_the_baseline(tmp_path):
+    path = tmp_path / "wing.toml"
+    path.write_text(BASELINE_TOML)
+    assert load_wing(path).describe() == baseline().describe()
+
+
+@pytest.mark.parametrize("document, field, hint", [
+    ({"wing": {"chords": 0.25}}, "wing.chords", "unknown key"),
+    ({"wings": {}}, "wings", "unknown key"),
+    ({"modes": {"bending": 2, "flap": 1}}, "modes.flap", "unknown key"),
+    ({"wing": {"chord": "wide"}}, "wing.chord", "number"),
+    ({"wing": {"chord": math.nan}}, "wing.chord", "finite"),
+    ({"wing": {"torsion_bending_ratio": math.inf}}, "wing.torsion_bending_ratio", "finite"),
+    ({"wing": {"bending_stiffness": -1.0}}, "wing.bending_stiffness", "> 0"),
+    ({"wing": {"torsion_stiffness": 0.0}}, "wing.torsion_stiffness", "> 0"),
+    ({"wing": {"torsion_bending_ratio": -2.84}}, "wing.torsion_bending_ratio", "> 0"),
+    ({"wing": {"mass_gyration2": 0.005}}, "wing.mass_gyration2", "(e/c)^2"),  # k_m^2 < e^2
+    ({"modes": {"bending": 2.5}}, "modes.bending", "integer"),
+    ({"modes": {"bending": 99}}, "modes.bending", "0..24"),
+    ({"modes": {"bending": 0, "torsion": 0}}, "modes", "at least one"),
+    ({"damping": {"zeta": -0.1}}, "damping.zeta", "[0, 1)"),
+    ({"damping": {"matrix": [[1, 2], [3, 4]]}}, "damping.matrix", "symmetric"),
+    ({"damping": {"matrix": [[1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]]}}, "damping.matrix", "semi-definite"),
+    ({"wing": {"chord": {"xi": [0, 0.5], "values": [1, 2]}}}, "wing.chord.xi", "from 0 to 1"),
+    ({"kinematics": {"feather": {"square": 3}}}, "kinematics.feather", "must be"),
+    ({"kinematics": {"flap": {"samples": [1, 1, 1, 1]}}}, "kinematics.flap", "constant"),
+])
+def test_bad_input_is_named(document, field, hint):
+    with pytest.raises(ParameterError) as info:
+        wing_from_mapping(document)
+    assert info.value.field == field
+    assert hint in str(info.value)
+
+
+def test_malformed_toml_and_missing_file(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[wing\nchord = ")
+    with pytest.raises(ParameterError, match="not valid TOML"):
+        load_wing(path)
+    with pytest.raises(ParameterError, match="could not be read"):
+        load_wing(tmp_path / "missing.toml")
+
+
+def test_tables_kinematics_and_damping_load(tmp_path):
+    path = tmp_path / "hawkmoth.toml"
+    path.write_text("""
+[wing]
+chord = { xi = [0.0, 0.3, 1.0], values = [0.30, 0.34, 0.12] }
+mass = { xi = [0.0, 1.0], values = [1.6, 0.4] }
+[modes]
+bending = 3
+torsion = 2
+[kinematics]
+feather = { rounded_square = 3.0 }
+[damping]
+zeta = 0.02
+""")
+    wing = load_wing(path)
+    assert wing.chord(0.3) == pytest.approx(0.34)
+    assert wing.kinematics != HARMONIC and wing.damping == ModalDamping(0.02)
+    assert wing.mode_count == 5
+
+
+def test_matrix_damping_size_must_match_modes():
+    with pytest.raises(ParameterError, match="3 x 3"):
+        baseline(damping=MatrixDamping(((1.0,),)))
+
+
+def test_callable_that_fails_is_reported():
+    with pytest.raises(ParameterError, match="could not be evaluated"):
+        baseline(chord=lambda x: 1 / 0)
+
+
+def test_singular_mass_matrix_is_reported():
+    # k_m^2 = e^2 exactly with one torsion and one bending mode of the same shape family is
+    # allowed by the pointwise check, but modes can still align: Cholesky catches it
+    from flapwing.modal.matrices import modal_system
+
+    wing = baseline(mass_gyration2=0.0, cg_offset=0.0)
+    with pytest.raises(ParameterError, match="not positive definite"):
+        modal_system(wing)
