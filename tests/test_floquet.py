@@ -193,3 +193,20 @@ def test_flight_condition_rejects_bad_input():
         with pytest.raises(ParameterError) as info:
             FlightCondition(**bad)
         assert "must" in str(info.value)
+
+
+@pytest.mark.parametrize("overrides, modes, expected, digits", [
+    # SPEC 3.1 / 2.4: values measured with an independent prototype modal code at
+    # s = 0.873, Phi = 180 deg, Theta = 0; compared to the digits SPEC prints.
+    (dict(cg_offset=0.0, centroid_offset=0.0), (6, 0), 1.3386, 4),
+    (dict(centroid_offset=0.0, area_gyration2=0.0), (8, 4), 1.339, 3),
+    (dict(area_gyration2=0.0), (4, 2), 1.132, 3),
+    (dict(area_gyration2=0.0), (6, 3), 1.113, 3),
+    (dict(area_gyration2=0.0), (8, 4), 1.108, 3),
+    (dict(area_gyration2=0.0), (12, 6), 1.1048, 4),
+    (dict(area_gyration2=0.0), (12, 10), 1.1037, 4),
+])
+def test_reproduces_spec_prototype_values(overrides, modes, expected, digits):
+    wing = baseline(bending_modes=modes[0], torsion_modes=modes[1], **overrides)
+    value = floquet(wing, FlightCondition(180.0, 0.873, 0.0)).max_multiplier
+    assert abs(value - expected) <= 0.5 * 10.0**-digits

@@ -106,3 +106,19 @@ def test_singular_mass_matrix_is_reported():
     wing = baseline(mass_gyration2=0.0, cg_offset=0.0)
     with pytest.raises(ParameterError, match="not positive definite"):
         modal_system(wing)
+
+
+def test_hawkmoth_example_runs_and_matches_reference():
+    # the shipped non-uniform example (tables, rounded-square feathering, damping) against DOP853
+    from pathlib import Path
+
+    import numpy as np
+
+    from flapwing.modal.floquet import FlightCondition, PeriodicStiffness, floquet
+    from flapwing.modal.reference import reference_max_multiplier
+
+    wing = load_wing(Path(__file__).parent.parent / "examples" / "hawkmoth.toml")
+    condition = FlightCondition(120.0, 1.3, 120.0)
+    value = floquet(wing, condition).max_multiplier
+    reference = reference_max_multiplier(PeriodicStiffness(wing, 120.0), condition)
+    assert np.isfinite(value) and value == pytest.approx(reference, rel=1e-7)

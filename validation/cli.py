@@ -1,4 +1,4 @@
-"""The ``flapwing`` command: floquet, diagram, response, figures, benchmark."""
+"""The ``flapwing`` command: floquet, diagram, response, figures, convergence, benchmark."""
 
 from __future__ import annotations
 
@@ -133,6 +133,18 @@ def command_benchmark(args) -> int:
     return 0
 
 
+def command_convergence(args) -> int:
+    from flapwing.modal.results import write_text_atomic
+
+    from .convergence import markdown, mode_convergence, step_convergence
+
+    text = markdown(mode_convergence(), step_convergence())
+    if args.out:
+        write_text_atomic(args.out, text)
+    print(text)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="flapwing", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -175,6 +187,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sample", type=int, default=100, help="points for the solve_ivp loop and the reference")
     p.add_argument("--out", type=Path, default=Path("runs/benchmark.json"))
     p.set_defaults(handler=command_benchmark)
+
+    p = commands.add_parser("convergence", help="max|mu| against mode count, and the observed order in the time step")
+    p.add_argument("--out", type=Path, help="also write the Markdown tables here")
+    p.set_defaults(handler=command_convergence)
     return parser
 
 
