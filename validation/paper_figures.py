@@ -225,8 +225,9 @@ def figure_11(run: FigureRun) -> Note:
     measured = [f"Theta = {t:g} deg: unstable {_percent(d.unstable_fraction())} of the mesh, "
                 f"{_percent(d.unstable_fraction(1.5))} of s <= 1.5" for d, t in zip(diagrams, FEATHER_STROKES)]
     exact = reduction.unstable(run.strokes, run.ratios)
-    measured.append(f"Theta = 0: Floquet and exact Strutt verdicts differ on {int((exact != diagrams[0].unstable).sum())} "
-                    f"of {exact.size} points (all on tongue boundaries)")
+    mismatch = exact != diagrams[0].unstable
+    measured.append(f"Theta = 0: Floquet and exact Strutt verdicts differ on {int(mismatch.sum())} of {exact.size} points, "
+                    f"{int((mismatch & _near_boundary(exact)).sum())} of them within one cell of an exact boundary")
     note = Note("Fig. 11", "single-mode diagrams for several feathering strokes",
                 "Unstable regions grow with Theta, extend to higher Phi and s; a region grows from the origin; "
                 "at Theta = 150 deg much of s < 1.5 is unstable.", measured, files)
@@ -248,8 +249,9 @@ def figure_12(run: FigureRun) -> Note:
     plotting.draw_diagram(axes[0, 2], floquet_coupled, "(c) Floquet, coupled")
     exact_union = exact_bending | exact_torsion
     coupled_only = floquet_coupled.unstable & ~floquet_uncoupled.unstable
-    row_counts = coupled_only.sum(axis=1)
-    spike_rows = run.ratios[row_counts >= max(1, 0.5 * row_counts.max())] if row_counts.max() else np.array([])
+    low_rows = run.ratios < 0.8  # the coupled spike of the paper lies below the first bending tongue
+    row_counts = np.where(low_rows, coupled_only.sum(axis=1), 0)
+    densest = int(np.argmax(row_counts))
     files = [run.save_diagram(floquet_uncoupled, "fig12b"), run.save_diagram(floquet_coupled, "fig12c")]
     write_npz_atomic(run.out / "fig12a.npz", flap_strokes_deg=run.strokes, ratios=run.ratios,
                      bending_unstable=exact_bending, torsion_unstable=exact_torsion)
@@ -259,7 +261,9 @@ def figure_12(run: FigureRun) -> Note:
         f"(a) vs (b): exact union and Floquet verdicts differ on {int((exact_union != floquet_uncoupled.unstable).sum())} "
         f"of {exact_union.size} points",
         f"(c) adds {int(coupled_only.sum())} unstable points ({_percent(coupled_only.mean())}) absent from (b); "
-        + (f"the rows richest in them lie at s = {spike_rows.min():.3f}..{spike_rows.max():.3f}" if spike_rows.size else "none"),
+        + (f"below s = 0.8 the row with most of them is s = {run.ratios[densest]:.3f} ({int(row_counts[densest])} of "
+           f"{run.strokes.size} strokes unstable there)" if row_counts.max() else "none below s = 0.8"),
+        _band_report(run, coupled_only, 0.40, 0.50),
     ]
     note = Note("Fig. 12", "two modes (1 bending + 1 torsion), Theta = 0",
                 "(a) and (b) agree (uncoupled Mathieu equations); coupling adds regions, e.g. a horizontal spike "
@@ -345,8 +349,15 @@ def figure_18(run: FigureRun) -> Note:
     fig, axes, diagrams = _diagram_panels(run, "fig18", panels)
     files = [run.save_diagram(d, f"fig18_axis{o:.1f}") for d, o in zip(diagrams, axes_offsets)]
     base = diagrams[1].unstable
-    measured = [f"e_O = {o:.1f}c differs from the baseline (e_O = 0.1c) on {_percent((d.unstable != base).mean())} "
-                f"of the mesh" for d, o in zip(diagrams, axes_offsets) if d is not diagrams[1]]
+    edge = _near_boundary(base)
+    measured = []
+    for diagram, offset in zip(diagrams, axes_offsets):
+        if diagram is diagrams[1]:
+            continue
+        differ = diagram.unstable != base
+        measured.append(f"e_O = {offset:.1f}c differs from the baseline (e_O = 0.1c) on {_percent(differ.mean())} of the mesh; "
+                        f"{_percent(differ[edge].sum() / max(differ.sum(), 1))} of those points lie within one mesh cell "
+                        "of a baseline stability boundary (shifted tongue edges)")
     note = Note("Fig. 18", "feathering axis +-0.1c from the CG, three modes, Theta = 120 deg",
                 "Figs. 18a and 18c each differ from the baseline over only ~0.2 % of the plotted range.", measured, files)
     return run.finish(note, fig, "fig18")
@@ -376,6 +387,25 @@ def table_01(run: FigureRun) -> Note:
     return run.finish(note, fig, "table01")
 
 
+def _band_report(run: FigureRun, points: np.ndarray, low: float, high: float) -> str:
+    rows = (run.ratios >= low) & (run.ratios <= high)
+    counts = np.where(rows, points.sum(axis=1), 0)
+    if not counts.max():
+        return f"no coupling-only unstable points in {low} <= s <= {high}"
+    densest = int(np.argmax(counts))
+    strokes = run.strokes[points[densest]]
+    return (f"in {low} <= s <= {high}: {int(points[rows].sum())} coupling-only unstable points; densest row s = "
+            f"{run.ratios[densest]:.3f}, unstable for Phi = {strokes.min():.0f}..{strokes.max():.0f} deg (a horizontal spike)")
+
+
+def _near_boundary(unstable: np.ndarray) -> np.ndarray:
+    """Points with a verdict change within one mesh cell (3 x 3 neighbourhood)."""
+    from scipy.ndimage import maximum_filter, minimum_filter
+
+    as_int = unstable.astype(np.int8)
+    return maximum_filter(as_int, size=3, mode="nearest") != minimum_filter(as_int, size=3, mode="nearest")
+
+
 def _span(axis: np.ndarray, low: float, high: float) -> np.ndarray:
     """Mesh points in [low, high], or the nearest one when the interval falls between points."""
     chosen = (axis >= low) & (axis <= high)
@@ -400,9 +430,14 @@ def regenerate(out, grid: int = 601, only: list[str] | None = None, progress=Non
         if progress:
             progress(name)
         notes.append(FIGURES[name](run))
-    index = ["# Paper figures regenerated by flapwing", "", f"Mesh: {grid} x {grid} points over 0 <= Phi <= 180 deg, "
+    # the index lists every figure present in the folder, so a partial rerun keeps the others
+    index = ["# Paper figures regenerated by flapwing", "", f"Last mesh: {grid} x {grid} points over 0 <= Phi <= 180 deg, "
              "0 <= omega_w1/omega <= 4.", ""]
-    for note in notes:
-        index += [f"## {note.name}: {note.title}", "", f"![{note.name}]({note.files[0]})", "", note.markdown().split("\n", 2)[2], ""]
+    for name in FIGURES:
+        note_file = run.out / f"{name}.md"
+        if note_file.exists():
+            text = note_file.read_text()
+            index += [text.split("\n", 1)[0].replace("# ", "## ", 1), "", f"![{name}]({name}.png)", "",
+                      text.split("\n", 2)[2], ""]
     write_text_atomic(run.out / "README.md", "\n".join(index))
     return notes
