@@ -1,1 +1,1 @@
-"""placeholder"""
+"""flapwing.validation: command line, figures, reports and benchmarks (matplotlib lives here)."""
