@@ -1,4 +1,4 @@
-"""The ``flapwing`` command: floquet, diagram, response, figures, convergence, benchmark."""
+"""The ``flapwing`` command: floquet, diagram, response, figures, convergence, benchmark, mjcf, mujoco."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ def _wing_options(parser: argparse.ArgumentParser, theta: bool = True) -> None:
         parser.add_argument("--theta", type=float, default=0.0, help="feathering stroke Theta, deg (default 0)")
 
 
-def load_wing_from_args(args):
+def load_wing_from_args(args, zeta_is_modal: bool = True):
     from flapwing.modal.config import load_wing
     from flapwing.modal.damping import ModalDamping
     from flapwing.modal.wing import baseline
@@ -35,7 +35,7 @@ def load_wing_from_args(args):
     wing = load_wing(args.wing) if args.wing else baseline()
     if args.modes is not None:
         wing = replace(wing, bending_modes=args.modes[0], torsion_modes=args.modes[1])
-    if args.zeta is not None:
+    if args.zeta is not None and zeta_is_modal:
         wing = replace(wing, damping=ModalDamping(args.zeta))
     return wing
 
@@ -145,6 +145,55 @@ def command_convergence(args) -> int:
     return 0
 
 
+def command_mjcf(args) -> int:
+    from flapwing.mjcf.calibration import build_chain
+    from flapwing.modal.results import write_json_atomic, write_text_atomic
+
+    wing = load_wing_from_args(args)
+    chain = build_chain(wing, args.segments, args.ratio, args.hinge_order)
+    write_text_atomic(args.out, chain.xml)
+    write_json_atomic(Path(args.out).with_suffix(".json"), {**chain.metadata, "wing": wing.describe(),
+                                                           "flap_stroke_deg": args.phi, "feather_stroke_deg": args.theta})
+    print(f"{args.out}: {args.segments} segments, nv = {chain.model.nv}, EI_0 = {chain.bending_scale:.6g}, "
+          f"GJ_0 = {chain.torsion_scale:.6g}, omega_w2/omega_w1 = {chain.metadata['bending_frequency_ratios'][1]:.5f}")
+    return 0
+
+
+def command_mujoco(args) -> int:
+    from flapwing.mjcf.calibration import build_chain
+    from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+    from flapwing.mjcf.growth import linearized_monodromy, rollout_growth
+    from flapwing.mjcf.motion import PrescribedMotion
+    from flapwing.modal.floquet import INSTABILITY_EPSILON, FlightCondition
+
+    wing = load_wing_from_args(args, zeta_is_modal=False)
+    condition = FlightCondition(args.phi, args.ratio, args.theta)
+    beta = damping_ratio_to_beta(args.zeta, args.ratio) if args.zeta else 0.0
+    chain = build_chain(wing, args.segments, args.ratio, args.hinge_order, joint_damping_ratio=beta)
+    motion = PrescribedMotion(chain, condition, wing.kinematics)
+    result = linearized_monodromy(motion) if args.method == "linearized" else rollout_growth(motion, periods=args.periods)
+    record = {
+        "inputs": {"flap_stroke_deg": args.phi, "cantilever_frequency_ratio": args.ratio, "feather_stroke_deg": args.theta,
+                   "zeta": args.zeta, "hinge_order": args.hinge_order, "wing": wing.describe()},
+        "method": result.method, "segments": args.segments, "timestep": result.timestep,
+        "steps_per_period": motion.steps_per_period, "max_multiplier": result.max_multiplier,
+        "growth_per_period": result.extra.get("growth_per_period", result.growth_per_period),
+        "stable": result.max_multiplier <= 1.0 + INSTABILITY_EPSILON,
+        "multipliers": [[float(m.real), float(m.imag)] for m in result.multipliers],
+        "model": {k: v for k, v in chain.metadata.items()},
+    }
+    if "growth_standard_error" in result.extra:
+        record["growth_standard_error"] = result.extra["growth_standard_error"]
+    if beta:
+        record["equivalent_modal_damping"] = [list(row) for row in equivalent_modal_damping(wing, args.ratio, beta).matrix]
+    if args.json:
+        print(json.dumps(record, indent=2))
+    else:
+        print(f"MuJoCo chain N = {args.segments} ({result.method}): max|mu| = {result.max_multiplier:.6f}, "
+              f"{'stable' if record['stable'] else 'UNSTABLE'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="flapwing", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -187,6 +236,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sample", type=int, default=100, help="points for the solve_ivp loop and the reference")
     p.add_argument("--out", type=Path, default=Path("runs/benchmark.json"))
     p.set_defaults(handler=command_benchmark)
+
+    p = commands.add_parser("mjcf", help="write the MuJoCo chain model of a wing (SPEC 2.1)")
+    p.add_argument("--segments", type=int, default=20)
+    p.add_argument("--ratio", type=float, default=1.0, help="omega_w1/omega the stiffness is calibrated for")
+    p.add_argument("--phi", type=float, default=0.0, help="flap stroke recorded in the metadata, deg")
+    _wing_options(p)
+    p.add_argument("--hinge-order", choices=("bend-twist", "twist-bend"), default="bend-twist")
+    p.add_argument("--out", type=Path, default=Path("wing.xml"))
+    p.set_defaults(handler=command_mjcf)
+
+    p = commands.add_parser("mujoco", help="Floquet multipliers of the MuJoCo chain (SPEC 2.3)")
+    p.add_argument("--phi", type=float, required=True)
+    p.add_argument("--ratio", type=float, required=True)
+    _wing_options(p)
+    p.add_argument("--segments", type=int, default=10)
+    p.add_argument("--method", choices=("linearized", "rollout"), default="linearized")
+    p.add_argument("--periods", type=int, default=12, help="flap periods of the rollout fit")
+    p.add_argument("--hinge-order", choices=("bend-twist", "twist-bend"), default="bend-twist")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(handler=command_mujoco)
 
     p = commands.add_parser("convergence", help="max|mu| against mode count, and the observed order in the time step")
     p.add_argument("--out", type=Path, help="also write the Markdown tables here")

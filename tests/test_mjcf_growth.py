@@ -1,0 +1,89 @@
+"""Prescribed motion, homogenisation and the two MuJoCo growth estimators (SPEC 2.2-2.3)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flapwing.mjcf.calibration import build_chain
+from flapwing.mjcf.growth import SimulationDiverged, linearized_monodromy, rollout_growth, run_rollouts
+from flapwing.mjcf.motion import PrescribedMotion, state_slices
+from flapwing.modal.floquet import FlightCondition, floquet
+from flapwing.modal.wing import baseline
+
+BENDING_LAG = baseline(cg_offset=0.0, centroid_offset=0.0)  # SPEC 3.1 case 1
+CASE_POINT = FlightCondition(180.0, 0.873, 0.0)
+
+
+def _motion(wing, condition, segments=8, **options):
+    chain = build_chain(wing, segments, condition.cantilever_frequency_ratio, **options)
+    return PrescribedMotion(chain, condition, wing.kinematics)
+
+
+@pytest.mark.parametrize("theta", [0.0, 120.0])
+def test_homogenised_rigid_motion_is_exact_and_tracked(theta):
+    # unperturbed homogenised run: elastic joints stay at zero (round-off), drive angles equal the
+    # prescription phi(t), theta(t) at every step to far better than 1e-6 rad
+    motion = _motion(baseline(), FlightCondition(150.0, 0.85, theta))
+    states = run_rollouts(motion, motion.initial_state(), periods=2, record_every=1)[0]
+    qpos, _ = state_slices(motion.chain.model)
+    positions = states[:, qpos]
+    assert np.abs(positions[:, motion.chain.elastic_dofs]).max() < 1e-12
+    times = motion.timestep * np.arange(1, states.shape[0] + 1)
+    phi, feather = motion.drive_angles(times)
+    tracking = max(np.abs(positions[:, motion.chain.drive_dofs[0]] - phi).max(),
+                   np.abs(positions[:, motion.chain.drive_dofs[1]] - feather).max())
+    assert tracking < 1e-9
+
+
+def test_forced_run_deflects_and_keeps_tracking():
+    # without the homogenising force the inertial loading (Eq. 21's F) bends the wing
+    motion = _motion(baseline(), FlightCondition(150.0, 2.0, 120.0))
+    states = run_rollouts(motion, motion.initial_state(), periods=1, homogenised=False, record_every=1)[0]
+    qpos, _ = state_slices(motion.chain.model)
+    assert np.abs(states[:, qpos][:, motion.chain.elastic_dofs]).max() > 1e-3
+    times = motion.timestep * np.arange(1, states.shape[0] + 1)
+    phi, _ = motion.drive_angles(times)
+    assert np.abs(states[:, qpos][:, motion.chain.drive_dofs[0]] - phi).max() < 1e-6
+
+
+def test_homogenisation_stays_exact_with_joint_damping():
+    # implicit joint damping in MuJoCo's Euler step is matched by discrete inverse dynamics (invdiscrete)
+    motion = _motion(baseline(), FlightCondition(150.0, 0.85, 120.0), joint_damping_ratio=0.02)
+    states = run_rollouts(motion, motion.initial_state(), periods=1, record_every=1)[0]
+    qpos, _ = state_slices(motion.chain.model)
+    assert np.abs(states[:, qpos][:, motion.chain.elastic_dofs]).max() < 1e-12
+
+
+@pytest.mark.parametrize("condition, unstable", [(CASE_POINT, True), (FlightCondition(120.0, 2.3, 0.0), False)],
+                         ids=["unstable", "stable"])
+def test_both_estimators_agree(condition, unstable):
+    # linearised monodromy (all multipliers) vs the stroboscopic fit of rollouts. The fit's own
+    # standard error is small here (< 1e-3); agreement within 3 standard errors + 2e-3 per period.
+    motion = _motion(BENDING_LAG, condition)
+    linear = linearized_monodromy(motion)
+    fitted = rollout_growth(motion, periods=12)
+    assert (linear.max_multiplier > 1 + 1e-5) == unstable
+    sigma, error = fitted.extra["growth_per_period"], fitted.extra["growth_standard_error"]
+    assert abs(sigma - math.log(linear.max_multiplier)) < 3 * error + 2e-3
+    # undamped: the multipliers come in (mu, 1/conj mu) pairs up to finite-difference error
+    mu = linear.multipliers
+    assert np.prod(np.abs(mu)) == pytest.approx(1.0, abs=1e-4)
+
+
+def test_bending_lag_case_agrees_with_the_modal_model():
+    # SPEC 3.1 case 1 at s = 0.873, Phi = 180, Theta = 0: modal (6 bending modes) 1.33860; the chain
+    # converges at second order in N (tests/test_mjcf_chain.py), so Richardson from N = 10, 20
+    # must agree within 0.5 % (the issue's tolerance).
+    modal = floquet(baseline(bending_modes=6, torsion_modes=0, cg_offset=0.0, centroid_offset=0.0), CASE_POINT).max_multiplier
+    values = [linearized_monodromy(_motion(BENDING_LAG, CASE_POINT, segments=n)).max_multiplier for n in (10, 20)]
+    richardson = values[1] + (values[1] - values[0]) / 3.0
+    assert abs(richardson - modal) < 5e-3 * modal
+
+
+def test_divergence_is_reported_not_returned():
+    # an absurd perturbation throws the chain far outside the linear range: NaN/instability must raise
+    motion = _motion(BENDING_LAG, CASE_POINT)
+    start = motion.initial_state(elastic_qvel=np.full(motion.chain.elastic_dofs.size, 1e6))
+    with pytest.raises(SimulationDiverged):
+        run_rollouts(motion, start, periods=2)
