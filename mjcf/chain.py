@@ -10,7 +10,8 @@ convergence, where a root spring of EI/D at x = 0 converges at first order (SPEC
 Frames: world z = k0 (flap axis); the flap body's x = i_phi (span); the feather body is
 turned by theta about x, its y = j (chord, forward) and z = k (normal); the EA runs along
 x at y = e_O. Each segment body has, on the EA at its root, a bending hinge about y and a
-torsion hinge about x, in the order given by ``hinge_order``. Segment mass m D sits at the
+torsion hinge about x, in the order given by ``hinge_order``; the bending axis is -y so that a
+positive bend angle moves the tip along +k (positive w, as in the paper). Segment mass m D sits at the
 CG offset e, with the thin-section inertia of SPEC 2.1 about the CG: I_x = m (k_m^2 - e^2) D,
 I_y = m L^2/12 (spanwise rod), I_z = I_x + I_y.
 
@@ -129,7 +130,7 @@ def chain_xml(wing: WingDefinition, layout: ChainLayout, bending_scale: float, t
     props = section_properties(wing, layout)
     lengths = layout.body_lengths()
     hinge = {
-        "bend": lambda j: (f'<joint name="bend_{j:02d}" type="hinge" axis="0 1 0" '
+        "bend": lambda j: (f'<joint name="bend_{j:02d}" type="hinge" axis="0 -1 0" '
                            f'stiffness="{props.bending_stiffness[j - 1] * bending_scale:.17g}" '
                            f'damping="{joint_damping_ratio * props.bending_stiffness[j - 1] * bending_scale:.17g}"/>'),
         "twist": lambda j: (f'<joint name="twist_{j:02d}" type="hinge" axis="1 0 0" '
@@ -159,7 +160,7 @@ def chain_xml(wing: WingDefinition, layout: ChainLayout, bending_scale: float, t
   -->
   <compiler angle="radian" inertiafromgeom="false" balanceinertia="true"/>
   <option timestep="{timestep:.17g}" integrator="{integrator}" gravity="0 0 0">
-    <flag contact="disable" gravity="disable" invdiscrete="enable"/>
+    <flag contact="disable" gravity="disable" invdiscrete="enable" autoreset="disable"/>
   </option>
   <worldbody>
     <body name="hub">

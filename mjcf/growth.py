@@ -80,29 +80,41 @@ class MujocoFloquet:
         return math.log(self.max_multiplier)
 
 
-def linearized_monodromy(motion: PrescribedMotion, delta: float = 1e-6) -> MujocoFloquet:
-    """Central differences of whole-period homogenised rollouts, batched through mujoco.rollout.
+def linearized_monodromy(motion: PrescribedMotion, delta: float | None = None, scheme: str = "central") -> MujocoFloquet:
+    """Finite differences of whole-period homogenised rollouts, batched through mujoco.rollout.
 
-    Each elastic position and velocity is perturbed by +-delta; the final elastic states give
+    Each elastic position and velocity is perturbed by delta; the final elastic states give
     the columns of the 4N x 4N monodromy. The drive rows are left out: with the armature the
     drive does not respond to the wing, so the full map is block-triangular and its elastic
     block carries every elastic multiplier.
+
+    scheme "central": +-delta (8N rollouts, error O(delta^2), delta = 1e-6);
+    "forward": +delta only (4N rollouts). The homogenised map sends the rigid state to itself
+    exactly, so no base rollout is needed; measured at N = 10, delta = 1e-7: entries within
+    4e-7 and max|mu| within 1e-7 of central differences.
     """
+    if scheme not in ("central", "forward"):
+        raise ValueError(f"scheme = {scheme!r}: must be 'central' or 'forward'")
+    delta = delta or (1e-6 if scheme == "central" else 1e-7)
     chain = motion.chain
     elastic = chain.elastic_dofs
     size = 2 * elastic.size
     base = motion.initial_state()
     qpos_slice, qvel_slice = state_slices(chain.model)
-    initial = np.repeat(base[None], 2 * size, axis=0)
+    signs = (1.0, -1.0) if scheme == "central" else (1.0,)
+    initial = np.repeat(base[None], len(signs) * size, axis=0)
     for column in range(size):
         target = (qpos_slice.start if column < elastic.size else qvel_slice.start) + elastic[column % elastic.size]
-        initial[2 * column, target] += delta
-        initial[2 * column + 1, target] -= delta
+        for offset, sign in enumerate(signs):
+            initial[len(signs) * column + offset, target] += sign * delta
     final = run_rollouts(motion, initial, periods=1)[:, -1]
     final_elastic = np.concatenate([final[:, qpos_slice][:, elastic], final[:, qvel_slice][:, elastic]], axis=1)
-    monodromy = ((final_elastic[0::2] - final_elastic[1::2]) / (2.0 * delta)).T
+    if scheme == "central":
+        monodromy = ((final_elastic[0::2] - final_elastic[1::2]) / (2.0 * delta)).T
+    else:
+        monodromy = (final_elastic / delta).T  # the rigid state maps to elastic zero exactly
     return MujocoFloquet(np.linalg.eigvals(monodromy), "linearized", chain.layout.segments, motion.timestep,
-                         {"monodromy": monodromy, "delta": delta})
+                         {"monodromy": monodromy, "delta": delta, "scheme": scheme, "rollouts": initial.shape[0]})
 
 
 def first_bending_shape(chain: ChainModel, amplitude: float) -> np.ndarray:
@@ -145,32 +157,43 @@ def fit_growth(stroboscopic_norms: np.ndarray, skip: int) -> tuple[float, float]
     return float(coefficients[1]), slope_error
 
 
-def rollout_growth(motion: PrescribedMotion, periods: int = 12, amplitude: float = 1e-4, skip: int | None = None
-                   ) -> MujocoFloquet:
+def rollout_growth(motion: PrescribedMotion, periods: int = 12, amplitude: float = 1e-7, skip: int | None = None,
+                   max_growth: float = 1e5, stage: int = 3) -> MujocoFloquet:
     """Growth per period fitted to stroboscopic samples of homogenised rollouts.
 
     Two runs in one batch, from a first-bending-mode tip deflection and a first-torsion-mode
     tip twist of size ``amplitude``; the norm is sqrt(q^T K q + v^T M v) of the elastic state,
-    sampled once per flap period. The larger fitted slope is reported with its standard error.
+    sampled once per flap period. The runs advance ``stage`` periods at a time and stop once
+    the norm has grown by ``max_growth`` (1e-7 x 1e5 stays far inside the linear range), so a
+    strongly unstable point is fitted before it leaves the linear regime. The larger fitted
+    slope is reported with its standard error.
     """
     chain = motion.chain
     elastic = chain.elastic_dofs
-    starts = np.array([motion.initial_state(first_bending_shape(chain, amplitude)),
-                       motion.initial_state(first_torsion_shape(chain, amplitude))])
-    samples = run_rollouts(motion, starts, periods)
+    initial_q = np.array([first_bending_shape(chain, amplitude), first_torsion_shape(chain, amplitude)])
+    current = np.array([motion.initial_state(q) for q in initial_q])
     qpos_slice, qvel_slice = state_slices(chain.model)
-    positions = samples[:, :, qpos_slice][:, :, elastic]
-    velocities = samples[:, :, qvel_slice][:, :, elastic]
     stiffness = chain.model.jnt_stiffness[chain.model.dof_jntid[elastic]]
     mass = mass_matrix(chain.model)[np.ix_(elastic, elastic)]
-    initial_q = np.array([first_bending_shape(chain, amplitude), first_torsion_shape(chain, amplitude)])
-    energy0 = np.einsum("bi,i,bi->b", initial_q, stiffness, initial_q)
-    energy = np.einsum("bki,i,bki->bk", positions, stiffness, positions) + np.einsum("bki,ij,bkj->bk", velocities, mass, velocities)
-    norms = np.sqrt(np.concatenate([energy0[:, None], energy], axis=1))
-    skip = periods // 3 if skip is None else skip
+    norms = [np.sqrt(np.einsum("bi,i,bi->b", initial_q, stiffness, initial_q))]
+    done = 0
+    while done < periods and np.max(norms[-1] / norms[0]) < max_growth:
+        samples = run_rollouts(motion, current, min(stage, periods - done))
+        current = samples[:, -1]
+        positions = samples[:, :, qpos_slice][:, :, elastic]
+        velocities = samples[:, :, qvel_slice][:, :, elastic]
+        energy = (np.einsum("bki,i,bki->bk", positions, stiffness, positions)
+                  + np.einsum("bki,ij,bkj->bk", velocities, mass, velocities))
+        norms += list(np.sqrt(energy).T)
+        done += samples.shape[1]
+    norms = np.array(norms).T
+    usable = int(np.max(np.flatnonzero(np.all(norms <= max_growth * norms[:, :1], axis=0)))) + 1
+    norms = norms[:, :usable]
+    skip = min(usable // 3, max(usable - 3, 0)) if skip is None else skip
     fits = [fit_growth(run, skip) for run in norms]
     best = int(np.argmax([slope for slope, _ in fits]))
     slope, error = fits[best]
     return MujocoFloquet(np.array([math.exp(max(slope, 0.0))]), "rollout", chain.layout.segments, motion.timestep,
                          {"growth_per_period": slope, "growth_standard_error": error, "norms": norms,
-                          "dominant_start": ("bending", "torsion")[best], "periods": periods, "amplitude": amplitude})
+                          "dominant_start": ("bending", "torsion")[best], "periods_fitted": usable - 1,
+                          "amplitude": amplitude})

@@ -81,9 +81,48 @@ def test_bending_lag_case_agrees_with_the_modal_model():
     assert abs(richardson - modal) < 5e-3 * modal
 
 
+def test_divergence_is_reported_not_returned_even_after_other_rollouts():
+    # MuJoCo's auto-reset would silently restart a diverged rollout from rest (and rollout resets
+    # each batch item, losing the warning): autoreset is disabled, so the NaNs reach the check.
+    motion = _motion(BENDING_LAG, CASE_POINT)
+    quiet = motion.initial_state()
+    wild = motion.initial_state(elastic_qvel=np.full(motion.chain.elastic_dofs.size, 1e6))
+    with pytest.raises(SimulationDiverged):
+        run_rollouts(motion, np.array([wild, quiet]), periods=2)
+
+
 def test_divergence_is_reported_not_returned():
     # an absurd perturbation throws the chain far outside the linear range: NaN/instability must raise
     motion = _motion(BENDING_LAG, CASE_POINT)
     start = motion.initial_state(elastic_qvel=np.full(motion.chain.elastic_dofs.size, 1e6))
     with pytest.raises(SimulationDiverged):
         run_rollouts(motion, start, periods=2)
+
+
+def test_joint_damping_matches_its_exported_modal_matrix():
+    # SPEC 2.5: same damping model on both sides. Joint damping beta * k_j in the chain; on the modal
+    # side the exported C-hat = beta s^2 S_omega (stiffness-proportional), 6 bending modes. Damping
+    # lowers the multiplier; both sides must agree within the same 0.5 % after Richardson in N.
+    from dataclasses import replace
+
+    from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+
+    beta = damping_ratio_to_beta(0.01, CASE_POINT.cantilever_frequency_ratio)
+    modal_wing = baseline(bending_modes=6, torsion_modes=0, cg_offset=0.0, centroid_offset=0.0)
+    modal_wing = replace(modal_wing, damping=equivalent_modal_damping(modal_wing, CASE_POINT.cantilever_frequency_ratio, beta))
+    modal = floquet(modal_wing, CASE_POINT).max_multiplier
+    undamped = floquet(replace(modal_wing, damping=baseline().damping), CASE_POINT).max_multiplier
+    assert modal < undamped - 0.01  # the damping is really felt
+    values = [linearized_monodromy(_motion(BENDING_LAG, CASE_POINT, segments=n, joint_damping_ratio=beta)).max_multiplier
+              for n in (10, 20)]
+    richardson = values[1] + (values[1] - values[0]) / 3.0
+    assert abs(richardson - modal) < 5e-3 * modal
+
+
+def test_forward_differences_match_central():
+    # forward differences need half the rollouts; their O(delta) error at delta = 1e-7 is ~1e-7
+    motion = _motion(baseline(), FlightCondition(150.0, 0.85, 120.0))
+    central = linearized_monodromy(motion)
+    forward = linearized_monodromy(motion, scheme="forward")
+    assert forward.extra["rollouts"] * 2 == central.extra["rollouts"]
+    assert forward.max_multiplier == pytest.approx(central.max_multiplier, rel=1e-6)

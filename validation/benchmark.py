@@ -99,3 +99,50 @@ def run_benchmark(grid: int = 601, sample: int = 100, out: Path | None = None) -
     if out is not None:
         write_json_atomic(out, report)
     return report
+
+
+def run_mujoco_benchmark(segments=(20, 40), batch: int = 64, loop_sample: int = 2, out: Path | None = None) -> dict:
+    """Cost of one linearised monodromy and of 64 one-period rollouts, Python loop vs mujoco.rollout.
+
+    The Python loop (mj_step per step, qfrc_applied set per step) is timed on ``loop_sample``
+    rollouts and scaled to ``batch``; mujoco.rollout runs the whole batch on all cores.
+    """
+    import mujoco
+
+    from flapwing.mjcf.calibration import build_chain
+    from flapwing.mjcf.growth import linearized_monodromy, run_rollouts
+    from flapwing.mjcf.motion import PrescribedMotion
+
+    condition = FlightCondition(180.0, 0.873, 0.0)
+    wing = baseline(cg_offset=0.0, centroid_offset=0.0)
+    report = {"machine": {"cpus": os.cpu_count()}, "condition": "bending-lag, Phi = 180, s = 0.873, Theta = 0", "cases": []}
+    for count in segments:
+        chain = build_chain(wing, count, condition.cantilever_frequency_ratio)
+        motion = PrescribedMotion(chain, condition, wing.kinematics)
+        forces = motion.one_period_forces()
+        start = motion.initial_state()
+        started = time.perf_counter()
+        result = linearized_monodromy(motion)
+        monodromy_seconds = time.perf_counter() - started
+
+        data = mujoco.MjData(chain.model)
+        started = time.perf_counter()
+        for _ in range(loop_sample):
+            mujoco.mj_setState(chain.model, data, start, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            for k in range(motion.steps_per_period):
+                data.qfrc_applied[:] = forces[k]
+                mujoco.mj_step(chain.model, data)
+        loop_seconds = (time.perf_counter() - started) * batch / loop_sample
+        started = time.perf_counter()
+        run_rollouts(motion, np.repeat(start[None], batch, axis=0), periods=1)
+        rollout_seconds = time.perf_counter() - started
+        report["cases"].append({
+            "segments": count, "nv": chain.model.nv, "steps_per_period": motion.steps_per_period,
+            "timestep": motion.timestep, "linearized_monodromy_seconds": monodromy_seconds,
+            "linearized_rollouts": 8 * count, "max_multiplier": result.max_multiplier,
+            f"python_loop_{batch}_rollouts_seconds": loop_seconds, f"mujoco_rollout_{batch}_rollouts_seconds": rollout_seconds,
+            "rollout_speedup": loop_seconds / rollout_seconds,
+        })
+    if out is not None:
+        write_json_atomic(out, report)
+    return report

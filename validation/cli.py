@@ -128,7 +128,12 @@ def command_figures(args) -> int:
 def command_benchmark(args) -> int:
     from .benchmark import run_benchmark
 
-    report = run_benchmark(args.grid, args.sample, args.out)
+    if args.part == "mujoco":
+        from .benchmark import run_mujoco_benchmark
+
+        report = run_mujoco_benchmark(out=args.out)
+    else:
+        report = run_benchmark(args.grid, args.sample, args.out)
     print(json.dumps(report, indent=2))
     return 0
 
@@ -194,6 +199,39 @@ def command_mujoco(args) -> int:
     return 0
 
 
+def command_chain_study(args) -> int:
+    from flapwing.modal.results import write_text_atomic
+
+    from .chain_study import study
+
+    text = study(tuple(int(n) for n in args.segments.split(",")))
+    if args.out:
+        write_text_atomic(args.out, text)
+    print(text)
+    return 0
+
+
+def command_demo(args) -> int:
+    from .crosscheck import run_demo
+
+    report = run_demo(args.out, quick=args.quick)
+    print(f"{Path(args.out) / 'report.md'}: {'passed' if report['passed'] else 'FAILED'} in {report['elapsed_seconds']:.0f} s; "
+          f"figure {Path(args.out) / 'overlay.png'}, recording {Path(args.out) / 'recording.rrd'}")
+    return 0 if report["passed"] else 1
+
+
+def command_record(args) -> int:
+    from flapwing.modal.floquet import FlightCondition
+
+    from .recording import record
+
+    wing = load_wing_from_args(args, zeta_is_modal=False)
+    result = record(args.out, wing, FlightCondition(args.phi, args.ratio, args.theta), args.segments, args.periods,
+                    forced=args.forced, modal_wing=wing.with_modes(6, wing.torsion_modes))
+    print(f"{result.path}: {result.tau.size} frames, deformation scale {result.scale:.3g}; view with: rerun {result.path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="flapwing", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -234,6 +272,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = commands.add_parser("benchmark", help="time diagrams against a solve_ivp-per-point baseline")
     p.add_argument("--grid", type=int, default=601)
     p.add_argument("--sample", type=int, default=100, help="points for the solve_ivp loop and the reference")
+    p.add_argument("--part", choices=("modal", "mujoco"), default="modal",
+                   help="modal: diagrams vs solve_ivp; mujoco: monodromy and rollout costs at N = 20, 40")
     p.add_argument("--out", type=Path, default=Path("runs/benchmark.json"))
     p.set_defaults(handler=command_benchmark)
 
@@ -256,6 +296,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hinge-order", choices=("bend-twist", "twist-bend"), default="bend-twist")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=command_mujoco)
+
+    p = commands.add_parser("chain-study", help="MuJoCo chain convergence in N and hinge order vs the modal model")
+    p.add_argument("--segments", default="10,20,40", help="comma-separated N ladder")
+    p.add_argument("--out", type=Path, help="also write the Markdown tables here")
+    p.set_defaults(handler=command_chain_study)
+
+    p = commands.add_parser("demo", help="baseline cross-check: report, overlay figure and Rerun recording")
+    p.add_argument("--out", type=Path, default=Path("runs/demo"))
+    p.add_argument("--quick", action="store_true", help="smaller N and fewer points (for tests)")
+    p.set_defaults(handler=command_demo)
+
+    p = commands.add_parser("record", help="Rerun recording (.rrd) of the MuJoCo chain deforming")
+    p.add_argument("--phi", type=float, default=180.0)
+    p.add_argument("--ratio", type=float, default=0.873)
+    _wing_options(p)
+    p.add_argument("--segments", type=int, default=10)
+    p.add_argument("--periods", type=int, default=4)
+    p.add_argument("--forced", action="store_true", help="physical run with the inertial forcing, from rest")
+    p.add_argument("--out", type=Path, default=Path("runs/wing.rrd"))
+    p.set_defaults(handler=command_record)
 
     p = commands.add_parser("convergence", help="max|mu| against mode count, and the observed order in the time step")
     p.add_argument("--out", type=Path, help="also write the Markdown tables here")
