@@ -36,6 +36,7 @@ class Case:
     modal_variants: dict          # label -> modal wing (converged modes)
     like_with_like: str           # the variant the chain should match
     tolerance: float | None       # relative tolerance on max|mu| (None: reported, not asserted)
+    order: float = 2.0            # measured convergence order in N (docs/chain_convergence.md)
 
 
 CASES = {
@@ -52,7 +53,7 @@ CASES = {
                     {"modal as printed (k_A^2 = 0.068c^2, e_A = -0.1c), 12+10 modes": baseline(bending_modes=12, torsion_modes=10),
                      "modal like-with-like (e_A = e, k_A = 0), 12+10 modes": baseline(area_gyration2=0.0, bending_modes=12, torsion_modes=10),
                      "modal, paper's 2+1 modes as printed": baseline()},
-                    "modal like-with-like (e_A = e, k_A = 0), 12+10 modes", None),
+                    "modal like-with-like (e_A = e, k_A = 0), 12+10 modes", None, order=1.0),
 }
 
 
@@ -65,10 +66,11 @@ def compare_case(case: Case, condition: FlightCondition, segments=(10, 20)) -> d
     """max|mu| of every modal variant and of the chain (N ladder + Richardson, order 2)."""
     modal = {label: floquet(wing, condition).max_multiplier for label, wing in case.modal_variants.items()}
     chain = [chain_multiplier(case.chain_wing, condition, n) for n in segments]
-    richardson = chain[-1] + (chain[-1] - chain[-2]) / 3.0
+    richardson = chain[-1] + (chain[-1] - chain[-2]) / (2.0**case.order - 1.0)
     reference = modal[case.like_with_like]
     record = {"case": case.name, "description": case.description, "condition": condition.__dict__,
               "modal": modal, "chain": dict(zip(map(str, segments), chain)), "chain_richardson": richardson,
+              "richardson_order": case.order,
               "relative_difference_to_like_with_like": richardson / reference - 1.0,
               "relative_difference_by_variant": {label: richardson / value - 1.0 for label, value in modal.items()},
               "growth_per_period": {"chain": math.log(richardson), "like_with_like": math.log(reference)}}
@@ -164,12 +166,12 @@ def _scatter(path, grid, comparisons):
 def _markdown(report: dict) -> str:
     lines = ["# flapwing baseline cross-check", "", f"Point: Phi = {SPEC_POINT.flap_stroke_deg:g} deg, s = "
              f"{SPEC_POINT.cantilever_frequency_ratio}, Theta = 0. Chain: linearised monodromy (forward differences), "
-             "Richardson in N assuming the measured second order.", ""]
+             "Richardson in N with each case's measured order (2 uncoupled, 1 coupled: docs/chain_convergence.md).", ""]
     for c in report["comparisons"]:
         lines += [f"## {c['case']}: {c['description']}", "", "| model | max\\|mu\\| |", "|---|---|"]
         lines += [f"| {label} | {value:.5f} |" for label, value in c["modal"].items()]
         lines += [f"| MuJoCo chain N = {n} | {value:.5f} |" for n, value in c["chain"].items()]
-        lines += [f"| MuJoCo chain, Richardson | {c['chain_richardson']:.5f} |", ""]
+        lines += [f"| MuJoCo chain, Richardson (order {c['richardson_order']:g}) | {c['chain_richardson']:.5f} |", ""]
         lines += [f"- chain vs {label}: {100 * d:+.2f} %" for label, d in c["relative_difference_by_variant"].items()]
         if "agrees" in c:
             lines.append(f"- tolerance {100 * c['tolerance']:.1f} %: {'agrees' if c['agrees'] else 'DISAGREES'}")
