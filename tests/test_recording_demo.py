@@ -42,9 +42,10 @@ def test_quick_demo_writes_a_passing_report(tmp_path):
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stderr + run.stdout
     report = json.loads((tmp_path / "report.json").read_text())
-    cases = {c["case"]: c for c in report["comparisons"]}
-    # SPEC 3.1: bending-lag and uncoupled must agree within 0.5 % after Richardson in N
-    assert cases["bending-lag"]["agrees"] and cases["uncoupled"]["agrees"]
-    assert report["verdict_grid"]["far_from_boundary_agreement"] == 1.0
-    for name in ("report.md", "overlay.png", "scatter.png", "recording.rrd"):
+    cases = {c["case"]: c for c in report["cases"]}
+    # SPEC 3.1: bending-lag and uncoupled agree (0.5 % on max|mu|, 1 % on the growth) after Richardson in N
+    assert all(point["agrees"] for name in ("bending-lag", "uncoupled") for point in cases[name]["points"])
+    assert cases["uncoupled"]["grid"]["far_agreement"] == 1.0
+    assert report["recording"]["frames"] > 100
+    for name in ("report.md", "overlay_uncoupled.png", "scatter_convergence.png", "recording.rrd"):
         assert (tmp_path / name).stat().st_size > 0

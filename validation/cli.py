@@ -212,11 +212,35 @@ def command_chain_study(args) -> int:
 
 
 def command_demo(args) -> int:
-    from .crosscheck import run_demo
+    from .validate import run_demo
 
     report = run_demo(args.out, quick=args.quick)
     print(f"{Path(args.out) / 'report.md'}: {'passed' if report['passed'] else 'FAILED'} in {report['elapsed_seconds']:.0f} s; "
-          f"figure {Path(args.out) / 'overlay.png'}, recording {Path(args.out) / 'recording.rrd'}")
+          f"figure {Path(args.out) / 'overlay_uncoupled.png'}, recording {Path(args.out) / 'recording.rrd'}")
+    return 0 if report["passed"] else 1
+
+
+def command_validate(args) -> int:
+    from tqdm import tqdm
+
+    from .cases import load_cases, named_cases
+    from .validate import run_validation
+
+    extra = load_cases(args.cases_file) if args.cases_file else {}
+    known = {**named_cases(), **extra}
+    for name in args.case or []:
+        if name not in known:
+            raise ParameterError("--case", name, f"unknown case; choose from {', '.join(known)}")
+    bar = tqdm(unit="point", desc="MuJoCo", file=sys.stderr, disable=args.quiet)
+
+    def progress(done, total):
+        bar.total = total
+        bar.update(done - bar.n)
+
+    report = run_validation(args.out, args.case, args.quick, args.scheduler, extra, progress)
+    bar.close()
+    print(f"{Path(args.out) / 'report.md'}: {'passed' if report['passed'] else 'FAILED'} "
+          f"({sum(r['passed'] for r in report['cases'])} of {len(report['cases'])} cases)")
     return 0 if report["passed"] else 1
 
 
@@ -306,6 +330,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("runs/demo"))
     p.add_argument("--quick", action="store_true", help="smaller N and fewer points (for tests)")
     p.set_defaults(handler=command_demo)
+
+    p = commands.add_parser("validate", help="modal vs MuJoCo agreement on the named cases; resumable sweep")
+    p.add_argument("--case", action="append", help="case name (repeatable; default: all)")
+    p.add_argument("--cases-file", type=Path, help="TOML file of extra [[case]] entries")
+    p.add_argument("--quick", action="store_true", help="N = 8, 16 instead of 10, 20, 40")
+    p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: local processes)")
+    p.add_argument("--out", type=Path, default=Path("runs/validate"))
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(handler=command_validate)
 
     p = commands.add_parser("record", help="Rerun recording (.rrd) of the MuJoCo chain deforming")
     p.add_argument("--phi", type=float, default=180.0)

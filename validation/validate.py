@@ -1,0 +1,234 @@
+"""``flapwing validate`` and ``flapwing demo``: modal Floquet against the MuJoCo chain.
+
+Every chain multiplier is a work item of a resumable sweep (local processes or Dask); the
+modal values are cheap and computed in-process. Per case: max|mu| of each modal variant
+and of the chain for each N, Richardson extrapolation with the case's measured order, the
+relative difference in growth on unstable points, verdict confusion counts on the grid
+(points within one cell of a modal boundary counted apart), and the convergence in N.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import maximum_filter, minimum_filter
+
+from flapwing.mjcf.calibration import build_chain
+from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+from flapwing.mjcf.growth import linearized_monodromy
+from flapwing.mjcf.motion import PrescribedMotion
+from flapwing.modal.diagram import compute_diagram
+from flapwing.modal.floquet import INSTABILITY_EPSILON, FlightCondition, floquet
+from flapwing.modal.results import write_json_atomic, write_text_atomic
+
+from . import plotting
+from .cases import SPEC_POINT, ValidationCase, named_cases
+from .sweep import ResultStore, WorkItem, run_sweep
+
+QUICK_SEGMENTS, FULL_SEGMENTS, GRID_SEGMENTS = (10, 20), (10, 20, 40), 8
+GROWTH_TOLERANCE = 0.01  # issue 4: growth per period within 1 % on unstable points
+
+
+def chain_multiplier(wing, flap_stroke_deg: float, ratio: float, feather_stroke_deg: float, segments: int,
+                     zeta: float) -> float:
+    """max|mu| of the chain's linearised one-period map (forward differences)."""
+    beta = damping_ratio_to_beta(zeta, ratio) if zeta else 0.0
+    chain = build_chain(wing, segments, ratio, joint_damping_ratio=beta)
+    condition = FlightCondition(flap_stroke_deg, ratio, feather_stroke_deg)
+    return linearized_monodromy(PrescribedMotion(chain, condition, wing.kinematics), scheme="forward").max_multiplier
+
+
+def _modal_wing(case: ValidationCase, variant: str, ratio: float):
+    wing = case.modal_variants[variant]
+    if case.zeta:
+        beta = damping_ratio_to_beta(case.zeta, ratio)
+        wing = replace(wing, damping=equivalent_modal_damping(wing, ratio, beta))
+    return wing
+
+
+def _key(case, stroke, ratio, segments):
+    return f"{case.name}/Phi{stroke:g}/s{ratio:g}/Theta{case.feather_stroke_deg:g}/N{segments}"
+
+
+def work_items(cases, segments) -> list[WorkItem]:
+    items = []
+    for case in cases:
+        points = [(p, s, n) for p, s in case.points for n in segments]
+        if case.grid:
+            points += [(p, s, GRID_SEGMENTS) for p in case.grid[0] for s in case.grid[1]]
+        for stroke, ratio, count in points:
+            items.append(WorkItem(_key(case, stroke, ratio, count), chain_multiplier,
+                                  (case.chain_wing, stroke, ratio, case.feather_stroke_deg, count, case.zeta)))
+    return list({item.key: item for item in items}.values())
+
+
+def _value(results, case, stroke, ratio, count):
+    record = results[_key(case, stroke, ratio, count)]
+    if "error" in record:
+        raise RuntimeError(f"{_key(case, stroke, ratio, count)} failed: {record['error']}")
+    return record["value"]
+
+
+def case_report(case: ValidationCase, results: dict, segments) -> dict:
+    points = []
+    for stroke, ratio in case.points:
+        condition = FlightCondition(stroke, ratio, case.feather_stroke_deg)
+        modal = {label: floquet(_modal_wing(case, label, ratio), condition).max_multiplier for label in case.modal_variants}
+        chain = [_value(results, case, stroke, ratio, n) for n in segments]
+        extrapolated = chain[-1] + (chain[-1] - chain[-2]) / (2.0**case.order - 1.0)
+        reference = modal[case.like_with_like]
+        observed = (math.log2(abs(chain[-3] - chain[-2]) / abs(chain[-2] - chain[-1]))
+                    if len(chain) >= 3 and chain[-2] != chain[-1] else None)
+        unstable = reference > 1 + INSTABILITY_EPSILON
+        growth_error = (math.log(extrapolated) / math.log(reference) - 1.0) if unstable and extrapolated > 1 else None
+        entry = {"flap_stroke_deg": stroke, "ratio": ratio, "feather_stroke_deg": case.feather_stroke_deg,
+                 "modal": modal, "chain": dict(zip(map(str, segments), chain)), "chain_extrapolated": extrapolated,
+                 "extrapolation_order": case.order, "observed_order": observed,
+                 "relative_difference": {label: extrapolated / value - 1.0 for label, value in modal.items()},
+                 "growth_relative_error": growth_error}
+        if case.tolerance is not None:
+            entry["agrees"] = (abs(extrapolated / reference - 1.0) <= case.tolerance
+                               and (growth_error is None or abs(growth_error) <= GROWTH_TOLERANCE))
+        points.append(entry)
+    report = {"case": case.name, "description": case.description, "tolerance": case.tolerance, "zeta": case.zeta,
+              "like_with_like": case.like_with_like, "points": points, "notes": list(case.notes)}
+    if case.grid:
+        report["grid"] = grid_report(case, results)
+    report["passed"] = all(p.get("agrees", True) for p in points) and report.get("grid", {}).get("far_agreement", 1.0) == 1.0
+    return report
+
+
+def grid_report(case: ValidationCase, results: dict) -> dict:
+    modal_wing = case.modal_variants[case.like_with_like]
+    diagram = compute_diagram(modal_wing, case.feather_stroke_deg, np.linspace(0, 180, 181), np.linspace(0, 4, 201))
+    as_int = diagram.unstable.astype(np.int8)
+    near = maximum_filter(as_int, size=3) != minimum_filter(as_int, size=3)
+    rows, confusion = [], {"far": {}, "near": {}}
+    for stroke in case.grid[0]:
+        for ratio in case.grid[1]:
+            modal_value = floquet(modal_wing, FlightCondition(stroke, ratio, case.feather_stroke_deg)).max_multiplier
+            chain_value = _value(results, case, stroke, ratio, GRID_SEGMENTS)
+            i, j = int(np.argmin(np.abs(diagram.ratios - ratio))), int(np.argmin(np.abs(diagram.flap_strokes_deg - stroke)))
+            is_near = bool(near[i, j])
+            label = (f"modal {'unstable' if modal_value > 1 + INSTABILITY_EPSILON else 'stable'} / MuJoCo "
+                     f"{'unstable' if chain_value > 1 + INSTABILITY_EPSILON else 'stable'}")
+            bucket = confusion["near" if is_near else "far"]
+            bucket[label] = bucket.get(label, 0) + 1
+            rows.append({"flap_stroke_deg": stroke, "ratio": ratio, "modal": modal_value, "chain": chain_value,
+                         "near_boundary": is_near})
+    far = [r for r in rows if not r["near_boundary"]]
+    agree = sum((r["modal"] > 1 + INSTABILITY_EPSILON) == (r["chain"] > 1 + INSTABILITY_EPSILON) for r in far)
+    return {"segments": GRID_SEGMENTS, "points": rows, "confusion": confusion,
+            "far_agreement": agree / max(len(far), 1), "diagram": diagram}
+
+
+def run_validation(out, case_names=None, quick: bool = False, scheduler: str | None = None, extra_cases=None,
+                   progress=None) -> dict:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    available = {**named_cases(), **(extra_cases or {})}
+    cases = [available[name] for name in (case_names or list(available))]
+    segments = QUICK_SEGMENTS if quick else FULL_SEGMENTS
+    results = run_sweep(work_items(cases, segments), ResultStore(out / "points.jsonl"), scheduler, progress=progress)
+    reports = [case_report(case, results, segments) for case in cases]
+    figures = _figures(out, reports)
+    for report in reports:
+        report.get("grid", {}).pop("diagram", None)
+    summary = {"cases": reports, "segments": list(segments), "quick": quick, "scheduler": scheduler, "figures": figures,
+               "elapsed_seconds": time.perf_counter() - started}
+    summary["passed"] = all(r["passed"] for r in reports)
+    write_json_atomic(out / "report.json", summary)
+    write_text_atomic(out / "report.md", _markdown(summary))
+    return summary
+
+
+def _figures(out: Path, reports) -> list[str]:
+    names = []
+    for report in reports:
+        grid = report.get("grid")
+        if grid:
+            fig, axes = plotting.figure_grid(1, 1, width=5.5, height=4.5)
+            ax = axes[0, 0]
+            plotting.draw_diagram(ax, grid["diagram"], f"{report['case']}: modal diagram, MuJoCo verdicts (N = {grid['segments']})")
+            for row in grid["points"]:
+                unstable = row["chain"] > 1 + INSTABILITY_EPSILON
+                ax.plot(row["flap_stroke_deg"], row["ratio"], "x" if unstable else "o",
+                        color="tab:red" if unstable else "tab:blue", markersize=8, markerfacecolor="none")
+            ax.plot([], [], "x", color="tab:red", label="MuJoCo unstable")
+            ax.plot([], [], "o", color="tab:blue", markerfacecolor="none", label="MuJoCo stable")
+            ax.legend(fontsize=7, loc="upper right")
+            name = f"overlay_{report['case']}.png"
+            plotting.save_figure(fig, out / name)
+            names.append(name)
+    fig, axes = plotting.figure_grid(1, 2, width=4.6, height=4.2)
+    scatter, convergence = axes[0, 0], axes[0, 1]
+    for report in reports:
+        for point in report["points"]:
+            modal = point["modal"][report["like_with_like"]]
+            scatter.plot(math.log(modal), math.log(max(point["chain_extrapolated"], 1e-300)), "o", label=report["case"])
+            counts = [int(n) for n in point["chain"]]
+            errors = [abs(v / modal - 1.0) for v in point["chain"].values()]
+            convergence.loglog(counts, np.maximum(errors, 1e-8), "o-", label=f"{report['case']} Φ={point['flap_stroke_deg']:g}")
+        for row in report.get("grid", {}).get("points", []):
+            scatter.plot(math.log(row["modal"]), math.log(row["chain"]), ".", color="0.5")
+    top = max(scatter.get_xlim()[1], scatter.get_ylim()[1])
+    scatter.plot([0, top], [0, top], "k--", linewidth=0.8)
+    scatter.set(xlabel="modal ln max|μ| (like with like)", ylabel="MuJoCo ln max|μ| (extrapolated; grid: N = 8)")
+    convergence.set(xlabel="segments N", ylabel="|max|μ|_chain / modal - 1|")
+    scatter.legend(fontsize=6)
+    convergence.legend(fontsize=6)
+    plotting.save_figure(fig, out / "scatter_convergence.png")
+    return names + ["scatter_convergence.png"]
+
+
+def _markdown(summary: dict) -> str:
+    lines = ["# flapwing validation: modal Floquet vs MuJoCo chain", "",
+             f"Chain: linearised monodromy, N = {summary['segments']}, extrapolated with each case's measured order. "
+             f"Overall: **{'passed' if summary['passed'] else 'FAILED'}** in {summary['elapsed_seconds']:.0f} s.", ""]
+    for report in summary["cases"]:
+        lines += [f"## {report['case']}: {report['description']}", ""]
+        lines += [f"_{note}_" for note in report["notes"]]
+        for point in report["points"]:
+            lines += ["", f"Phi = {point['flap_stroke_deg']:g} deg, s = {point['ratio']:g}, Theta = {point['feather_stroke_deg']:g} deg",
+                      "", "| model | max\\|mu\\| | chain vs it |", "|---|---|---|"]
+            lines += [f"| {label} | {value:.5f} | {100 * point['relative_difference'][label]:+.2f} % |"
+                      for label, value in point["modal"].items()]
+            lines += [f"| MuJoCo chain N = {n} | {v:.5f} | |" for n, v in point["chain"].items()]
+            order = f", observed order {point['observed_order']:.2f}" if point["observed_order"] else ""
+            lines += [f"| MuJoCo chain, extrapolated (order {point['extrapolation_order']:g}{order}) | "
+                      f"{point['chain_extrapolated']:.5f} | |", ""]
+            if point["growth_relative_error"] is not None:
+                lines.append(f"- growth per period, chain vs like-with-like: {100 * point['growth_relative_error']:+.2f} %")
+            if "agrees" in point:
+                lines.append(f"- tolerance {100 * report['tolerance']:.1f} % on max|mu| and {100 * GROWTH_TOLERANCE:.0f} % on the "
+                             f"growth: {'agrees' if point['agrees'] else 'DISAGREES'}")
+        if "grid" in report:
+            grid = report["grid"]
+            lines += ["", f"Verdicts (chain N = {grid['segments']}): agreement away from boundaries "
+                      f"{100 * grid['far_agreement']:.0f} %; confusion {grid['confusion']}", "",
+                      f"![overlay](overlay_{report['case']}.png)"]
+        lines.append("")
+    lines += ["![scatter and convergence](scatter_convergence.png)", ""]
+    return "\n".join(lines)
+
+
+def run_demo(out, quick: bool = False) -> dict:
+    """The baseline cross-check: three cases, report, figures and a recording."""
+    from .recording import record
+
+    summary = run_validation(out, ["bending-lag", "uncoupled", "coupled"], quick=True)
+    lag = named_cases()["bending-lag"]
+    recording = record(Path(out) / "recording.rrd", lag.chain_wing, FlightCondition(*SPEC_POINT), segments=8 if quick else 10,
+                       periods=4, modal_wing=lag.modal_variants["modal, 6 bending modes"])
+    summary["recording"] = {"path": recording.path.name, "frames": int(recording.tau.size), "deformation_scale": recording.scale,
+                            "entities": list(recording.entities), "fitted_growth_per_period": recording.growth_per_period}
+    write_json_atomic(Path(out) / "report.json", summary)
+    text = _markdown(summary) + (f"Recording: `{recording.path.name}` ({recording.tau.size} frames, deformation scale "
+                                 f"{recording.scale:.3g}); open with `rerun {recording.path.name}`.\n")
+    write_text_atomic(Path(out) / "report.md", text)
+    return summary
