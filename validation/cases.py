@@ -34,6 +34,7 @@ class ValidationCase:
     points: tuple = (SPEC_POINT,)
     grid: tuple | None = None             # (strokes, ratios) for verdict agreement
     notes: tuple = field(default_factory=tuple)
+    hinge_orders: tuple = ("bend-twist",)  # the first is the chain that is compared; others attribute
 
 
 UNCOUPLED = dict(cg_offset=0.0, centroid_offset=0.0)
@@ -53,15 +54,21 @@ def named_cases() -> dict[str, ValidationCase]:
                        {"modal as printed, 12+10 modes": baseline(bending_modes=12, torsion_modes=10),
                         "modal like-with-like (e_A = e, k_A = 0), 12+10 modes": baseline(area_gyration2=0.0, bending_modes=12,
                                                                                       torsion_modes=10),
+                        "modal, tension at the EA (e_A = 0, k_A = 0), 12+10 modes":
+                            baseline(area_gyration2=0.0, centroid_offset=0.0, bending_modes=12, torsion_modes=10),
                         "modal, paper's 2+1 modes": baseline()},
                        "modal like-with-like (e_A = e, k_A = 0), 12+10 modes", None, order=1.0,
-                       notes=("the chain converges at first order here (docs/chain_convergence.md)",)),
+                       hinge_orders=("bend-twist", "twist-bend"),
+                       notes=("the chain converges at first order here (docs/chain_convergence.md)",
+                              "attribution: as printed -> k_A = 0 switches the trapeze term off (modal side); "
+                              "e_A = e -> 0 moves the tension line from the CG to the EA; twist-bend changes the "
+                              "chain's second-order kinematics")),
         ValidationCase("feathering", "baseline CG offset, Theta = 120 deg", baseline(),
                        {"modal as printed, 8+6 modes": baseline(bending_modes=8, torsion_modes=6),
                         "modal like-with-like (e_A = e, k_A = 0), 8+6 modes": baseline(area_gyration2=0.0, bending_modes=8,
                                                                                     torsion_modes=6)},
                        "modal like-with-like (e_A = e, k_A = 0), 8+6 modes", None, order=1.0, feather_stroke_deg=120.0,
-                       points=((150.0, 0.85),)),
+                       points=((150.0, 0.85),), hinge_orders=("bend-twist", "twist-bend")),
         ValidationCase("damped", "bending-lag with stiffness-proportional damping, zeta_w1 = 0.02 on both sides",
                        baseline(**UNCOUPLED), {"modal, 6 bending modes, exported joint damping": lag_modal},
                        "modal, 6 bending modes, exported joint damping", 5e-3, zeta=0.02),

@@ -34,43 +34,67 @@ GROWTH_TOLERANCE = 0.01  # issue 4: growth per period within 1 % on unstable poi
 
 
 def chain_multiplier(wing, flap_stroke_deg: float, ratio: float, feather_stroke_deg: float, segments: int,
-                     zeta: float) -> float:
+                     zeta: float, hinge_order: str = "bend-twist", h_omega_max: float | None = None) -> float:
     """max|mu| of the chain's linearised one-period map (forward differences)."""
     beta = damping_ratio_to_beta(zeta, ratio) if zeta else 0.0
-    chain = build_chain(wing, segments, ratio, joint_damping_ratio=beta)
+    chain = build_chain(wing, segments, ratio, hinge_order, joint_damping_ratio=beta, h_omega_max=h_omega_max)
     condition = FlightCondition(flap_stroke_deg, ratio, feather_stroke_deg)
     return linearized_monodromy(PrescribedMotion(chain, condition, wing.kinematics), scheme="forward").max_multiplier
 
 
+def _with_case_damping(wing, case: ValidationCase, ratio: float):
+    """The modal wing with the case's joint damping, exported for its own mode count (SPEC 2.5)."""
+    if not case.zeta:
+        return wing
+    return replace(wing, damping=equivalent_modal_damping(wing, ratio, damping_ratio_to_beta(case.zeta, ratio)))
+
+
 def _modal_wing(case: ValidationCase, variant: str, ratio: float):
-    wing = case.modal_variants[variant]
-    if case.zeta:
-        beta = damping_ratio_to_beta(case.zeta, ratio)
-        wing = replace(wing, damping=equivalent_modal_damping(wing, ratio, beta))
-    return wing
+    return _with_case_damping(case.modal_variants[variant], case, ratio)
 
 
-def _key(case, stroke, ratio, segments):
-    return f"{case.name}/Phi{stroke:g}/s{ratio:g}/Theta{case.feather_stroke_deg:g}/N{segments}"
+HALF_STEP = 0.75  # h omega_max of the time-step check (default 1.5)
+MODE_LADDER = ((2, 1), (4, 2), (8, 4), (12, 6), (12, 10))
+
+
+def _key(case, stroke, ratio, segments, hinge_order="bend-twist", h_omega_max=None):
+    suffix = "" if hinge_order == "bend-twist" else f"/{hinge_order}"
+    suffix += "" if h_omega_max is None else f"/h{h_omega_max:g}"
+    return f"{case.name}/Phi{stroke:g}/s{ratio:g}/Theta{case.feather_stroke_deg:g}/N{segments}{suffix}"
+
+
+def _runs(case, segments):
+    """(stroke, ratio, N, hinge order, h omega_max) of every chain value a case needs."""
+    runs = [(p, s, n, order, None) for p, s in case.points for n in segments for order in case.hinge_orders]
+    runs += [(p, s, segments[0], case.hinge_orders[0], HALF_STEP) for p, s in case.points]
+    if case.grid:
+        runs += [(p, s, GRID_SEGMENTS, case.hinge_orders[0], None) for p in case.grid[0] for s in case.grid[1]]
+    return runs
 
 
 def work_items(cases, segments) -> list[WorkItem]:
-    items = []
+    items = {}
     for case in cases:
-        points = [(p, s, n) for p, s in case.points for n in segments]
-        if case.grid:
-            points += [(p, s, GRID_SEGMENTS) for p in case.grid[0] for s in case.grid[1]]
-        for stroke, ratio, count in points:
-            items.append(WorkItem(_key(case, stroke, ratio, count), chain_multiplier,
-                                  (case.chain_wing, stroke, ratio, case.feather_stroke_deg, count, case.zeta)))
-    return list({item.key: item for item in items}.values())
+        for stroke, ratio, count, order, step in _runs(case, segments):
+            key = _key(case, stroke, ratio, count, order, step)
+            items[key] = WorkItem(key, chain_multiplier, (case.chain_wing, stroke, ratio, case.feather_stroke_deg, count,
+                                                          case.zeta, order, step))
+    return list(items.values())
 
 
-def _value(results, case, stroke, ratio, count):
-    record = results[_key(case, stroke, ratio, count)]
-    if "error" in record:
-        raise RuntimeError(f"{_key(case, stroke, ratio, count)} failed: {record['error']}")
-    return record["value"]
+def _value(results, case, stroke, ratio, count, hinge_order="bend-twist", h_omega_max=None):
+    key = _key(case, stroke, ratio, count, hinge_order, h_omega_max)
+    if "error" in results[key]:
+        raise RuntimeError(f"{key} failed: {results[key]['error']}")
+    return results[key]["value"]
+
+
+def _mode_convergence(case, condition, ratio) -> dict:
+    """max|mu| of the like-with-like modal variant against N_w + N_gamma (fewer for one family)."""
+    undamped = case.modal_variants[case.like_with_like]
+    ladder = dict.fromkeys((b, t if undamped.torsion_modes else 0) for b, t in MODE_LADDER)
+    return {f"{b}+{t}": floquet(_with_case_damping(undamped.with_modes(b, t), case, ratio), condition).max_multiplier
+            for b, t in ladder}
 
 
 def case_report(case: ValidationCase, results: dict, segments) -> dict:
@@ -85,8 +109,15 @@ def case_report(case: ValidationCase, results: dict, segments) -> dict:
                     if len(chain) >= 3 and chain[-2] != chain[-1] else None)
         unstable = reference > 1 + INSTABILITY_EPSILON
         growth_error = (math.log(extrapolated) / math.log(reference) - 1.0) if unstable and extrapolated > 1 else None
+        other_orders = {order: dict(zip(map(str, segments), [_value(results, case, stroke, ratio, n, order) for n in segments]))
+                        for order in case.hinge_orders[1:]}
+        half_step = _value(results, case, stroke, ratio, segments[0], case.hinge_orders[0], HALF_STEP)
         entry = {"flap_stroke_deg": stroke, "ratio": ratio, "feather_stroke_deg": case.feather_stroke_deg,
                  "modal": modal, "chain": dict(zip(map(str, segments), chain)), "chain_extrapolated": extrapolated,
+                 "chain_other_hinge_orders": other_orders,
+                 "timestep_check": {"segments": segments[0], "h_omega_max_1.5": chain[0], "h_omega_max_0.75": half_step,
+                                    "relative_change": half_step / chain[0] - 1.0},
+                 "mode_convergence": _mode_convergence(case, condition, ratio),
                  "extrapolation_order": case.order, "observed_order": observed,
                  "relative_difference": {label: extrapolated / value - 1.0 for label, value in modal.items()},
                  "growth_relative_error": growth_error}
@@ -202,6 +233,12 @@ def _markdown(summary: dict) -> str:
             order = f", observed order {point['observed_order']:.2f}" if point["observed_order"] else ""
             lines += [f"| MuJoCo chain, extrapolated (order {point['extrapolation_order']:g}{order}) | "
                       f"{point['chain_extrapolated']:.5f} | |", ""]
+            for order, values in point["chain_other_hinge_orders"].items():
+                lines.append(f"- chain with {order} hinges: " + ", ".join(f"N = {n}: {v:.5f}" for n, v in values.items()))
+            check = point["timestep_check"]
+            lines.append(f"- time step: N = {check['segments']}, h omega_max 1.5 -> 0.75 changes max|mu| by "
+                         f"{100 * check['relative_change']:+.4f} %")
+            lines.append("- modes (like-with-like): " + ", ".join(f"{k}: {v:.5f}" for k, v in point["mode_convergence"].items()))
             if point["growth_relative_error"] is not None:
                 lines.append(f"- growth per period, chain vs like-with-like: {100 * point['growth_relative_error']:+.2f} %")
             if "agrees" in point:
