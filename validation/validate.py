@@ -201,10 +201,12 @@ def _figures(out: Path, reports) -> list[str]:
     for report in reports:
         for point in report["points"]:
             modal = point["modal"][report["like_with_like"]]
-            scatter.plot(math.log(modal), math.log(max(point["chain_extrapolated"], 1e-300)), "o", label=report["case"])
+            scatter.plot(math.log(modal), math.log(max(point["chain_extrapolated"], 1e-300)), "o",
+                         label=f"{report['case']} Φ={point['flap_stroke_deg']:g}, s={point['ratio']:g}")
             counts = [int(n) for n in point["chain"]]
             errors = [abs(v / modal - 1.0) for v in point["chain"].values()]
-            convergence.loglog(counts, np.maximum(errors, 1e-8), "o-", label=f"{report['case']} Φ={point['flap_stroke_deg']:g}")
+            convergence.loglog(counts, np.maximum(errors, 1e-8), "o-",
+                               label=f"{report['case']} Φ={point['flap_stroke_deg']:g}, s={point['ratio']:g}")
         for row in report.get("grid", {}).get("points", []):
             scatter.plot(math.log(row["modal"]), math.log(row["chain"]), ".", color="0.5")
     top = max(scatter.get_xlim()[1], scatter.get_ylim()[1])
