@@ -9,6 +9,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from flapwing.modal.floquet import MultiplierSummary
+
 from .chain import ChainModel
 from .calibration import block_frequencies, mass_matrix
 from .motion import PrescribedMotion, state_slices
@@ -62,7 +64,7 @@ def run_rollouts(motion: PrescribedMotion, initial_states: np.ndarray, periods: 
 
 
 @dataclass
-class MujocoFloquet:
+class MujocoFloquet(MultiplierSummary):
     """Multipliers of the chain's one-period map about the rigid trajectory."""
 
     multipliers: np.ndarray
@@ -70,14 +72,6 @@ class MujocoFloquet:
     segments: int
     timestep: float
     extra: dict = field(default_factory=dict)
-
-    @property
-    def max_multiplier(self) -> float:
-        return float(np.max(np.abs(self.multipliers)))
-
-    @property
-    def growth_per_period(self) -> float:
-        return math.log(self.max_multiplier)
 
 
 def linearized_monodromy(motion: PrescribedMotion, delta: float | None = None, scheme: str = "central") -> MujocoFloquet:

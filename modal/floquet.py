@@ -259,8 +259,23 @@ def _pool() -> ThreadPoolExecutor:
     return ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="flapwing-floquet")
 
 
+class MultiplierSummary:
+    """max|mu| and the growth per flap period of anything holding ``multipliers`` over 2 pi."""
+
+    multipliers: np.ndarray
+
+    @property
+    def max_multiplier(self) -> float:
+        return float(np.max(np.abs(self.multipliers)))
+
+    @property
+    def growth_per_period(self) -> float:
+        """sigma = ln max|mu| per flap period; divide by 2 pi for per unit tau."""
+        return math.log(self.max_multiplier)
+
+
 @dataclass
-class FloquetResult:
+class FloquetResult(MultiplierSummary):
     """Floquet multipliers of one point (Eqs. 42-43), over one flap period 2 pi."""
 
     condition: FlightCondition
@@ -271,15 +286,6 @@ class FloquetResult:
     integrated_period: float
     epsilon: float = INSTABILITY_EPSILON
     extra: dict = field(default_factory=dict)
-
-    @property
-    def max_multiplier(self) -> float:
-        return float(np.max(np.abs(self.multipliers)))
-
-    @property
-    def growth_per_period(self) -> float:
-        """sigma = ln max|mu| per flap period; divide by 2 pi for per unit tau."""
-        return math.log(self.max_multiplier)
 
     @property
     def stable(self) -> bool:

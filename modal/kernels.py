@@ -127,6 +127,16 @@ def _lane_max_modulus(y, p, lane, reversible, matrix, buffers):
     return top
 
 
+@njit(cache=True)
+def _lanes(s2, phi, start, stop):
+    """One block of points in SIMD lanes; unused lanes carry s = Phi = 0 and are ignored."""
+    lanes_s2 = np.zeros(LANES)
+    lanes_phi = np.zeros(LANES)
+    lanes_s2[: stop - start] = s2[start:stop]
+    lanes_phi[: stop - start] = phi[start:stop]
+    return lanes_s2, lanes_phi
+
+
 @njit(cache=True, nogil=True)
 def _batch(strain, kick_weights, c0, c1, c2, drifts, s2, phi, reversible):
     n = strain.shape[0]
@@ -137,10 +147,7 @@ def _batch(strain, kick_weights, c0, c1, c2, drifts, s2, phi, reversible):
     matrix = np.empty((size, size))
     for start in range(0, count, LANES):
         stop = min(start + LANES, count)
-        lanes_s2 = np.zeros(LANES)
-        lanes_phi = np.zeros(LANES)
-        lanes_s2[: stop - start] = s2[start:stop]
-        lanes_phi[: stop - start] = phi[start:stop]
+        lanes_s2, lanes_phi = _lanes(s2, phi, start, stop)
         y, p = _identity_block(n, LANES)
         propagate_block(strain, kick_weights, c0, c1, c2, drifts, lanes_s2, lanes_phi, y, p)
         for lane in range(stop - start):
@@ -157,10 +164,7 @@ def _batch_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay,
     matrix = np.empty((2 * n, 2 * n))
     for start in range(0, count, LANES):
         stop = min(start + LANES, count)
-        lanes_s2 = np.zeros(LANES)
-        lanes_phi = np.zeros(LANES)
-        lanes_s2[: stop - start] = s2[start:stop]
-        lanes_phi[: stop - start] = phi[start:stop]
+        lanes_s2, lanes_phi = _lanes(s2, phi, start, stop)
         y, p = _identity_block(n, LANES)
         propagate_block_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay, lanes_s2, lanes_phi, y, p)
         for lane in range(stop - start):

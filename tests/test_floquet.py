@@ -164,19 +164,13 @@ def test_reversible_and_batched_paths_agree_with_single_points(paper_wing):
         assert np.allclose(values, singles, rtol=1e-7)
 
 
-def test_sixth_order_convergence(paper_wing):
-    # Blanes-Moan SRKN_11^b is order 6: halving h divides the monodromy error by ~2^6 = 64.
-    # Observed order from three step counts must lie within 6 +- 0.5.
-    condition = FlightCondition(150.0, 0.85, 120.0)
-    reference = floquet(paper_wing, condition, steps=800).monodromy
-    errors = [np.abs(floquet(paper_wing, condition, steps=n).monodromy - reference).max() for n in (20, 40, 80)]
-    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert np.all(np.abs(orders - 6.0) < 0.5), orders
-
-
-def test_matrix_damping_keeps_sixth_order():
-    # the damped drift is an exact linear flow; the splitting stays symmetric, order 6
-    wing = baseline(damping=MatrixDamping(((0.01, 0, 0), (0, 0.02, 0.005), (0, 0.005, 0.03))))
+@pytest.mark.parametrize("damping", [ModalDamping(0.0), MatrixDamping(((0.01, 0, 0), (0, 0.02, 0.005), (0, 0.005, 0.03)))],
+                         ids=["undamped", "matrix damping"])
+def test_sixth_order_convergence(damping):
+    # Blanes-Moan SRKN_11^b is order 6: halving h divides the monodromy error by ~2^6 = 64. With a
+    # damping matrix the drift is an exact linear flow and the splitting stays symmetric, so order 6
+    # holds too. Observed order from three step counts must lie within 6 +- 0.5.
+    wing = baseline(damping=damping)
     condition = FlightCondition(150.0, 0.85, 120.0)
     reference = floquet(wing, condition, steps=800).monodromy
     errors = [np.abs(floquet(wing, condition, steps=n).monodromy - reference).max() for n in (20, 40, 80)]

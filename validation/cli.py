@@ -40,6 +40,19 @@ def load_wing_from_args(args, zeta_is_modal: bool = True):
     return wing
 
 
+def _progress_bar(description: str, unit: str, quiet: bool, total: int | None = None):
+    """A tqdm bar on stderr and the (done, total) callback that drives it."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit=unit, desc=description, file=sys.stderr, disable=quiet)
+
+    def progress(done, all_items):
+        bar.total = all_items
+        bar.update(done - bar.n)
+
+    return bar, progress
+
+
 def command_floquet(args) -> int:
     from flapwing.modal.floquet import FlightCondition, floquet
 
@@ -54,8 +67,6 @@ def command_floquet(args) -> int:
 
 
 def command_diagram(args) -> int:
-    from tqdm import tqdm
-
     from flapwing.modal.diagram import checkpoint_rows, compute_diagram, paper_axes
 
     from . import plotting
@@ -66,10 +77,7 @@ def command_diagram(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / "diagram.partial.npz"
     resumed = checkpoint_rows(checkpoint)
-    bar = tqdm(total=ratios.size, unit="row", desc="Floquet", file=sys.stderr, initial=0, disable=args.quiet)
-
-    def progress(done, total):
-        bar.update(done - bar.n)
+    bar, progress = _progress_bar("Floquet", "row", args.quiet, ratios.size)
 
     try:
         diagram = compute_diagram(wing, args.theta, strokes, ratios, checkpoint=checkpoint, progress=progress)
@@ -221,8 +229,6 @@ def command_demo(args) -> int:
 
 
 def command_validate(args) -> int:
-    from tqdm import tqdm
-
     from .cases import load_cases, named_cases
     from .validate import run_validation
 
@@ -231,11 +237,7 @@ def command_validate(args) -> int:
     for name in args.case or []:
         if name not in known:
             raise ParameterError("--case", name, f"unknown case; choose from {', '.join(known)}")
-    bar = tqdm(unit="point", desc="MuJoCo", file=sys.stderr, disable=args.quiet)
-
-    def progress(done, total):
-        bar.total = total
-        bar.update(done - bar.n)
+    bar, progress = _progress_bar("MuJoCo", "point", args.quiet)
 
     report = run_validation(args.out, args.case, args.quick, args.scheduler, extra, progress)
     bar.close()
