@@ -151,7 +151,7 @@ def fit_growth(stroboscopic_norms: np.ndarray, skip: int) -> tuple[float, float]
     return float(coefficients[1]), slope_error
 
 
-def rollout_growth(motion: PrescribedMotion, periods: int = 12, amplitude: float = 1e-7, skip: int | None = None,
+def rollout_growth(motion: PrescribedMotion, periods: int = 24, amplitude: float = 1e-7, skip: int | None = None,
                    max_growth: float = 1e5, stage: int = 3) -> MujocoFloquet:
     """Growth per period fitted to stroboscopic samples of homogenised rollouts.
 
@@ -159,8 +159,11 @@ def rollout_growth(motion: PrescribedMotion, periods: int = 12, amplitude: float
     tip twist of size ``amplitude``; the norm is sqrt(q^T K q + v^T M v) of the elastic state,
     sampled once per flap period. The runs advance ``stage`` periods at a time and stop once
     the norm has grown by ``max_growth`` (1e-7 x 1e5 stays far inside the linear range), so a
-    strongly unstable point is fitted before it leaves the linear regime. The larger fitted
-    slope is reported with its standard error.
+    strongly unstable point is fitted before it leaves the linear regime. The fit uses the
+    second half of the samples, once the dominant Floquet mode has outgrown the neutral ones
+    (bending-lag, N = 10: 24 periods give 0.332186 +- 1.2e-6 against the linearised 0.332176;
+    12 periods with a third skipped were biased by +5e-3). The larger fitted slope is
+    reported with its standard error.
     """
     chain = motion.chain
     elastic = chain.elastic_dofs
@@ -183,7 +186,7 @@ def rollout_growth(motion: PrescribedMotion, periods: int = 12, amplitude: float
     norms = np.array(norms).T
     usable = int(np.max(np.flatnonzero(np.all(norms <= max_growth * norms[:, :1], axis=0)))) + 1
     norms = norms[:, :usable]
-    skip = min(usable // 3, max(usable - 3, 0)) if skip is None else skip
+    skip = min(usable // 2, max(usable - 3, 0)) if skip is None else skip
     fits = [fit_growth(run, skip) for run in norms]
     best = int(np.argmax([slope for slope, _ in fits]))
     slope, error = fits[best]

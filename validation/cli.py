@@ -318,7 +318,7 @@ def build_parser() -> argparse.ArgumentParser:
     _wing_options(p)
     p.add_argument("--segments", type=int, default=10)
     p.add_argument("--method", choices=("linearized", "rollout"), default="linearized")
-    p.add_argument("--periods", type=int, default=12, help="flap periods of the rollout fit")
+    p.add_argument("--periods", type=int, default=24, help="flap periods of the rollout fit")
     p.add_argument("--hinge-order", choices=("bend-twist", "twist-bend"), default="bend-twist")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=command_mujoco)

@@ -19,7 +19,7 @@ from scipy.ndimage import maximum_filter, minimum_filter
 
 from flapwing.mjcf.calibration import build_chain
 from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
-from flapwing.mjcf.growth import linearized_monodromy
+from flapwing.mjcf.growth import linearized_monodromy, rollout_growth
 from flapwing.mjcf.motion import PrescribedMotion
 from flapwing.modal.diagram import compute_diagram
 from flapwing.modal.floquet import INSTABILITY_EPSILON, FlightCondition, floquet
@@ -40,6 +40,16 @@ def chain_multiplier(wing, flap_stroke_deg: float, ratio: float, feather_stroke_
     chain = build_chain(wing, segments, ratio, hinge_order, joint_damping_ratio=beta, h_omega_max=h_omega_max)
     condition = FlightCondition(flap_stroke_deg, ratio, feather_stroke_deg)
     return linearized_monodromy(PrescribedMotion(chain, condition, wing.kinematics), scheme="forward").max_multiplier
+
+
+def rollout_fit(wing, flap_stroke_deg: float, ratio: float, feather_stroke_deg: float, segments: int, zeta: float) -> dict:
+    """The second MuJoCo estimator: fitted growth per period of homogenised rollouts, with its error."""
+    beta = damping_ratio_to_beta(zeta, ratio) if zeta else 0.0
+    chain = build_chain(wing, segments, ratio, joint_damping_ratio=beta)
+    motion = PrescribedMotion(chain, FlightCondition(flap_stroke_deg, ratio, feather_stroke_deg), wing.kinematics)
+    fit = rollout_growth(motion)
+    return {"growth_per_period": fit.extra["growth_per_period"], "standard_error": fit.extra["growth_standard_error"],
+            "periods_fitted": fit.extra["periods_fitted"]}
 
 
 def _with_case_damping(wing, case: ValidationCase, ratio: float):
@@ -79,6 +89,10 @@ def work_items(cases, segments) -> list[WorkItem]:
             key = _key(case, stroke, ratio, count, order, step)
             items[key] = WorkItem(key, chain_multiplier, (case.chain_wing, stroke, ratio, case.feather_stroke_deg, count,
                                                           case.zeta, order, step))
+        for stroke, ratio in case.points:  # the rollout estimator at the finest N, against the linearised one
+            key = _key(case, stroke, ratio, segments[-1]) + "/rollout"
+            items[key] = WorkItem(key, rollout_fit, (case.chain_wing, stroke, ratio, case.feather_stroke_deg,
+                                                     segments[-1], case.zeta))
     return list(items.values())
 
 
@@ -112,9 +126,13 @@ def case_report(case: ValidationCase, results: dict, segments) -> dict:
         other_orders = {order: dict(zip(map(str, segments), [_value(results, case, stroke, ratio, n, order) for n in segments]))
                         for order in case.hinge_orders[1:]}
         half_step = _value(results, case, stroke, ratio, segments[0], case.hinge_orders[0], HALF_STEP)
+        fit = results[_key(case, stroke, ratio, segments[-1]) + "/rollout"]
+        fit = fit.get("value", {"error": fit.get("error")})
         entry = {"flap_stroke_deg": stroke, "ratio": ratio, "feather_stroke_deg": case.feather_stroke_deg,
                  "modal": modal, "chain": dict(zip(map(str, segments), chain)), "chain_extrapolated": extrapolated,
                  "chain_other_hinge_orders": other_orders,
+                 "rollout_estimator": {"segments": segments[-1], **fit,
+                                       "linearized_growth_per_period": math.log(chain[-1])},
                  "timestep_check": {"segments": segments[0], "h_omega_max_1.5": chain[0], "h_omega_max_0.75": half_step,
                                     "relative_change": half_step / chain[0] - 1.0},
                  "mode_convergence": _mode_convergence(case, condition, ratio),
@@ -237,6 +255,13 @@ def _markdown(summary: dict) -> str:
                       f"{point['chain_extrapolated']:.5f} | |", ""]
             for order, values in point["chain_other_hinge_orders"].items():
                 lines.append(f"- chain with {order} hinges: " + ", ".join(f"N = {n}: {v:.5f}" for n, v in values.items()))
+            fit = point["rollout_estimator"]
+            if "growth_per_period" in fit:
+                lines.append(f"- estimators at N = {fit['segments']}: rollout fit {fit['growth_per_period']:.5f} +- "
+                             f"{fit['standard_error']:.1e} per period ({fit['periods_fitted']} periods) vs linearised "
+                             f"{fit['linearized_growth_per_period']:.5f}")
+            else:
+                lines.append(f"- rollout estimator failed: {fit.get('error')}")
             check = point["timestep_check"]
             lines.append(f"- time step: N = {check['segments']}, h omega_max 1.5 -> 0.75 changes max|mu| by "
                          f"{100 * check['relative_change']:+.4f} %")
