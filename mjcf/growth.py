@@ -73,6 +73,18 @@ class MujocoFloquet(MultiplierSummary):
     timestep: float
     extra: dict = field(default_factory=dict)
 
+    def to_dict(self) -> dict:
+        scalars = {k: v for k, v in self.extra.items() if not isinstance(v, np.ndarray)}
+        return {"method": self.method, "segments": self.segments, "timestep": self.timestep,
+                "max_multiplier": self.max_multiplier, "growth_per_period": self.extra.get("growth_per_period",
+                                                                                         self.growth_per_period),
+                "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers], **scalars}
+
+    def save(self, path) -> None:
+        from flapwing.modal.results import write_json_atomic
+
+        write_json_atomic(path, {**self.to_dict(), **{k: v for k, v in self.extra.items() if isinstance(v, np.ndarray)}})
+
 
 def linearized_monodromy(motion: PrescribedMotion, delta: float | None = None, scheme: str = "central") -> MujocoFloquet:
     """Finite differences of whole-period homogenised rollouts, batched through mujoco.rollout.

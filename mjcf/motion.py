@@ -32,7 +32,7 @@ from .chain import ChainModel
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
-@dataclass
+@dataclass(frozen=True)
 class PrescribedMotion:
     chain: ChainModel
     condition: FlightCondition

@@ -71,6 +71,16 @@ def test_both_estimators_agree(condition, unstable):
     assert np.prod(np.abs(mu)) == pytest.approx(1.0, abs=1e-4)
 
 
+def test_mujoco_results_save_themselves(tmp_path):
+    import json
+
+    result = linearized_monodromy(_motion(BENDING_LAG, CASE_POINT, segments=4))
+    result.save(tmp_path / "result.json")
+    saved = json.loads((tmp_path / "result.json").read_text())
+    assert saved["max_multiplier"] == pytest.approx(result.max_multiplier) and len(saved["multipliers"]) == 16
+    assert np.array(saved["monodromy"]).shape == (16, 16)
+
+
 def test_bending_lag_case_agrees_with_the_modal_model():
     # SPEC 3.1 case 1 at s = 0.873, Phi = 180, Theta = 0: modal (6 bending modes) 1.33860; the chain
     # converges at second order in N (tests/test_mjcf_chain.py), so Richardson from N = 10, 20
