@@ -73,3 +73,12 @@ def test_diagram_and_response_write_their_files(tmp_path):
     run("response", "--phi", "150", "--ratio", "0.85", "--periods", "2", "--out", str(tmp_path / "r"))
     with np.load(tmp_path / "r" / "response.npz") as data:
         assert data["tip_bending"][0] == pytest.approx(0.01)
+
+
+def test_record_a_validation_case(tmp_path):
+    from flapwing.validation.recording import entity_paths
+
+    run("record", "--case", "damped", "--segments", "6", "--periods", "2", "--out", str(tmp_path / "damped.rrd"))
+    assert "/tip/modal_w_hat" in entity_paths(tmp_path / "damped.rrd")
+    result = run("record", "--case", "nope", "--out", str(tmp_path / "x.rrd"), check=False)
+    assert result.returncode == 2 and "unknown case" in result.stderr

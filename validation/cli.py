@@ -249,11 +249,20 @@ def command_validate(args) -> int:
 def command_record(args) -> int:
     from flapwing.modal.floquet import FlightCondition
 
+    from .cases import named_cases
     from .recording import record
+    from .validate import _modal_wing
 
-    wing = load_wing_from_args(args, zeta_is_modal=False)
-    result = record(args.out, wing, FlightCondition(args.phi, args.ratio, args.theta), args.segments, args.periods,
-                    forced=args.forced, modal_wing=wing.with_modes(6, wing.torsion_modes))
+    cases = named_cases()
+    if args.case not in cases:
+        raise ParameterError("--case", args.case, f"unknown case; choose from {', '.join(cases)}")
+    case = cases[args.case]
+    stroke, ratio = case.points[0]
+    condition = FlightCondition(args.phi if args.phi is not None else stroke, args.ratio if args.ratio is not None else ratio,
+                                case.feather_stroke_deg)
+    # the modal prediction on the timeline: the like-with-like model, with the case's exported damping
+    modal = _modal_wing(case, case.like_with_like, condition.cantilever_frequency_ratio)
+    result = record(args.out, case.chain_wing, condition, args.segments, args.periods, forced=args.forced, modal_wing=modal)
     print(f"{result.path}: {result.tau.size} frames, deformation scale {result.scale:.3g}; view with: rerun {result.path}")
     return 0
 
@@ -343,9 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=command_validate)
 
     p = commands.add_parser("record", help="Rerun recording (.rrd) of the MuJoCo chain deforming")
-    p.add_argument("--phi", type=float, default=180.0)
-    p.add_argument("--ratio", type=float, default=0.873)
-    _wing_options(p)
+    p.add_argument("--case", default="bending-lag", help="validation case (wing, Theta, default point)")
+    p.add_argument("--phi", type=float, help="flap stroke, deg (default: the case's first point)")
+    p.add_argument("--ratio", type=float, help="omega_w1/omega (default: the case's first point)")
     p.add_argument("--segments", type=int, default=10)
     p.add_argument("--periods", type=int, default=4)
     p.add_argument("--forced", action="store_true", help="physical run with the inertial forcing, from rest")

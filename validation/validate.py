@@ -60,6 +60,7 @@ def _with_case_damping(wing, case: ValidationCase, ratio: float):
 
 
 def _modal_wing(case: ValidationCase, variant: str, ratio: float):
+    """A case's modal variant with the case's damping (used by validate and record)."""
     return _with_case_damping(case.modal_variants[variant], case, ratio)
 
 
