@@ -22,7 +22,6 @@ frequencies are s omega and (omega_g1/omega_w1) s omega.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import mujoco

@@ -12,7 +12,7 @@ from mujoco import rollout
 from flapwing.modal.floquet import MultiplierSummary
 
 from .chain import ChainModel
-from .calibration import block_frequencies, mass_matrix
+from .calibration import mass_matrix
 from .motion import PrescribedMotion, state_slices
 
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_QFRC_APPLIED.value

@@ -9,7 +9,7 @@ positive forward of the elastic axis (EA). ``baseline()`` is Table 2.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -129,7 +129,3 @@ class WingDefinition:
 def baseline(**overrides) -> WingDefinition:
     """Table 2: N_w = 2, N_gamma = 1, uniform, c = R/4, Eqs. (1-5), ratio 2.84, harmonic."""
     return WingDefinition(**overrides)
-
-
-def field_names() -> tuple[str, ...]:
-    return tuple(f.name for f in fields(WingDefinition))

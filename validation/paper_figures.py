@@ -6,7 +6,7 @@ Every note states what the paper says and what this run measured on the same mes
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
