@@ -64,7 +64,7 @@ def _modal_wing(case: ValidationCase, variant: str, ratio: float):
     return _with_case_damping(case.modal_variants[variant], case, ratio)
 
 
-HALF_STEP = 0.75  # h omega_max of the time-step check (default 1.5)
+STEP_LADDER = (0.75, 0.375)  # h omega_max of the time-step study (default 1.5)
 MODE_LADDER = ((2, 1), (4, 2), (8, 4), (12, 6), (12, 10))
 
 
@@ -77,7 +77,7 @@ def _key(case, stroke, ratio, segments, hinge_order="bend-twist", h_omega_max=No
 def _runs(case, segments):
     """(stroke, ratio, N, hinge order, h omega_max) of every chain value a case needs."""
     runs = [(p, s, n, order, None) for p, s in case.points for n in segments for order in case.hinge_orders]
-    runs += [(p, s, segments[0], case.hinge_orders[0], HALF_STEP) for p, s in case.points]
+    runs += [(p, s, segments[0], case.hinge_orders[0], step) for p, s in case.points for step in STEP_LADDER]
     if case.grid:
         runs += [(p, s, GRID_SEGMENTS, case.hinge_orders[0], None) for p in case.grid[0] for s in case.grid[1]]
     return runs
@@ -126,7 +126,10 @@ def case_report(case: ValidationCase, results: dict, segments) -> dict:
         growth_error = (math.log(extrapolated) / math.log(reference) - 1.0) if unstable and extrapolated > 1 else None
         other_orders = {order: dict(zip(map(str, segments), [_value(results, case, stroke, ratio, n, order) for n in segments]))
                         for order in case.hinge_orders[1:]}
-        half_step = _value(results, case, stroke, ratio, segments[0], case.hinge_orders[0], HALF_STEP)
+        steps = [chain[0]] + [_value(results, case, stroke, ratio, segments[0], case.hinge_orders[0], step) for step in STEP_LADDER]
+        step_differences = np.abs(np.diff(steps))
+        step_order = (float(np.log2(step_differences[0] / step_differences[1]))
+                      if step_differences[1] > 1e-12 * abs(steps[-1]) else None)
         fit = results[_key(case, stroke, ratio, segments[-1]) + "/rollout"]
         fit = fit.get("value", {"error": fit.get("error")})
         entry = {"flap_stroke_deg": stroke, "ratio": ratio, "feather_stroke_deg": case.feather_stroke_deg,
@@ -134,8 +137,8 @@ def case_report(case: ValidationCase, results: dict, segments) -> dict:
                  "chain_other_hinge_orders": other_orders,
                  "rollout_estimator": {"segments": segments[-1], **fit,
                                        "linearized_growth_per_period": math.log(chain[-1])},
-                 "timestep_check": {"segments": segments[0], "h_omega_max_1.5": chain[0], "h_omega_max_0.75": half_step,
-                                    "relative_change": half_step / chain[0] - 1.0},
+                 "timestep_study": {"segments": segments[0], "h_omega_max": [1.5, *STEP_LADDER], "max_multiplier": steps,
+                                    "relative_change_first_halving": steps[1] / steps[0] - 1.0, "observed_order": step_order},
                  "mode_convergence": _mode_convergence(case, condition, ratio),
                  "extrapolation_order": case.order, "observed_order": observed,
                  "relative_difference": {label: extrapolated / value - 1.0 for label, value in modal.items()},
@@ -263,9 +266,10 @@ def _markdown(summary: dict) -> str:
                              f"{fit['linearized_growth_per_period']:.5f}")
             else:
                 lines.append(f"- rollout estimator failed: {fit.get('error')}")
-            check = point["timestep_check"]
-            lines.append(f"- time step: N = {check['segments']}, h omega_max 1.5 -> 0.75 changes max|mu| by "
-                         f"{100 * check['relative_change']:+.4f} %")
+            study = point["timestep_study"]
+            order = f", observed order {study['observed_order']:.2f}" if study["observed_order"] is not None else ""
+            lines.append(f"- time step (N = {study['segments']}, h omega_max 1.5 / 0.75 / 0.375): " + " / ".join(
+                f"{v:.7f}" for v in study["max_multiplier"]) + f"{order}")
             lines.append("- modes (like-with-like): " + ", ".join(f"{k}: {v:.5f}" for k, v in point["mode_convergence"].items()))
             if point["growth_relative_error"] is not None:
                 lines.append(f"- growth per period, chain vs like-with-like: {100 * point['growth_relative_error']:+.2f} %")
