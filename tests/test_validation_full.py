@@ -1,0 +1,18 @@
+"""Long validations, excluded by default: run with `pytest -m slow` (about 3 minutes)."""
+
+import json
+
+import pytest
+
+from flapwing.validation.validate import run_validation
+
+
+@pytest.mark.slow
+def test_full_bending_lag_validation_converges_at_second_order(tmp_path):
+    # N = 10, 20, 40: the chain converges to the modal value at an observed order near 2
+    # (measured 1.81, docs/chain_convergence.md); the extrapolation agrees within 0.5 % / 1 %.
+    report = run_validation(tmp_path, ["bending-lag"], quick=False)
+    point = report["cases"][0]["points"][0]
+    assert point["agrees"]
+    assert 1.5 < point["observed_order"] < 2.5
+    assert json.loads((tmp_path / "report.json").read_text())["passed"]
