@@ -188,15 +188,11 @@ def command_mujoco(args) -> int:
     record = {
         "inputs": {"flap_stroke_deg": args.phi, "cantilever_frequency_ratio": args.ratio, "feather_stroke_deg": args.theta,
                    "zeta": args.zeta, "hinge_order": args.hinge_order, "wing": wing.describe()},
-        "method": result.method, "segments": args.segments, "timestep": result.timestep,
-        "steps_per_period": motion.steps_per_period, "max_multiplier": result.max_multiplier,
-        "growth_per_period": result.extra.get("growth_per_period", result.growth_per_period),
+        **result.to_dict(),
+        "steps_per_period": motion.steps_per_period,
         "stable": result.max_multiplier <= 1.0 + INSTABILITY_EPSILON,
-        "multipliers": [[float(m.real), float(m.imag)] for m in result.multipliers],
-        "model": {k: v for k, v in chain.metadata.items()},
+        "model": dict(chain.metadata),
     }
-    if "growth_standard_error" in result.extra:
-        record["growth_standard_error"] = result.extra["growth_standard_error"]
     if beta:
         record["equivalent_modal_damping"] = [list(row) for row in equivalent_modal_damping(wing, args.ratio, beta).matrix]
     if args.json:
