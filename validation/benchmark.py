@@ -104,12 +104,16 @@ def run_benchmark(grid: int = 601, sample: int = 100, out: Path | None = None) -
 def run_mujoco_benchmark(segments=(20, 40), batch: int = 64, loop_sample: int = 2, out: Path | None = None) -> dict:
     """Cost of one linearised monodromy and of 64 one-period rollouts, Python loop vs mujoco.rollout.
 
+    Two monodromies per N: MuJoCo's time-stepped map by central differences of whole-period
+    rollouts, and the continuous-time map (mj_inverse derivatives + Magnus, 128 + 64 steps).
+
     The Python loop (mj_step per step, qfrc_applied set per step) is timed on ``loop_sample``
     rollouts and scaled to ``batch``; mujoco.rollout runs the whole batch on all cores.
     """
     import mujoco
 
     from flapwing.mjcf.calibration import build_chain
+    from flapwing.mjcf.continuous import continuous_monodromy
     from flapwing.mjcf.growth import linearized_monodromy, run_rollouts
     from flapwing.mjcf.motion import PrescribedMotion
 
@@ -124,6 +128,9 @@ def run_mujoco_benchmark(segments=(20, 40), batch: int = 64, loop_sample: int = 
         started = time.perf_counter()
         result = linearized_monodromy(motion)
         monodromy_seconds = time.perf_counter() - started
+        started = time.perf_counter()
+        continuous = continuous_monodromy(chain, condition, wing.kinematics)
+        continuous_seconds = time.perf_counter() - started
 
         data = mujoco.MjData(chain.model)
         started = time.perf_counter()
@@ -140,6 +147,9 @@ def run_mujoco_benchmark(segments=(20, 40), batch: int = 64, loop_sample: int = 
             "segments": count, "nv": chain.model.nv, "steps_per_period": motion.steps_per_period,
             "timestep": motion.timestep, "linearized_monodromy_seconds": monodromy_seconds,
             "linearized_rollouts": 8 * count, "max_multiplier": result.max_multiplier,
+            "continuous_monodromy_seconds": continuous_seconds, "continuous_max_multiplier": continuous.max_multiplier,
+            "continuous_magnus_error": continuous.extra["magnus_error"],
+            "continuous_magnus_steps": continuous.extra["magnus_steps"],
             f"python_loop_{batch}_rollouts_seconds": loop_seconds, f"mujoco_rollout_{batch}_rollouts_seconds": rollout_seconds,
             "rollout_speedup": loop_seconds / rollout_seconds,
         })

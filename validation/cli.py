@@ -174,6 +174,7 @@ def command_mjcf(args) -> int:
 
 def command_mujoco(args) -> int:
     from flapwing.mjcf.calibration import build_chain
+    from flapwing.mjcf.continuous import continuous_monodromy
     from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
     from flapwing.mjcf.growth import linearized_monodromy, rollout_growth
     from flapwing.mjcf.motion import PrescribedMotion
@@ -184,12 +185,17 @@ def command_mujoco(args) -> int:
     beta = damping_ratio_to_beta(args.zeta, args.ratio) if args.zeta else 0.0
     chain = build_chain(wing, args.segments, args.ratio, args.hinge_order, joint_damping_ratio=beta)
     motion = PrescribedMotion(chain, condition, wing.kinematics)
-    result = linearized_monodromy(motion) if args.method == "linearized" else rollout_growth(motion, periods=args.periods)
+    if args.method == "continuous":
+        result = continuous_monodromy(chain, condition, wing.kinematics, args.magnus_steps)
+    elif args.method == "linearized":
+        result = linearized_monodromy(motion)
+    else:
+        result = rollout_growth(motion, periods=args.periods)
     record = {
         "inputs": {"flap_stroke_deg": args.phi, "cantilever_frequency_ratio": args.ratio, "feather_stroke_deg": args.theta,
                    "zeta": args.zeta, "hinge_order": args.hinge_order, "wing": wing.describe()},
         **result.to_dict(),
-        "steps_per_period": motion.steps_per_period,
+        "steps_per_period": None if args.method == "continuous" else motion.steps_per_period,
         "stable": result.max_multiplier <= 1.0 + INSTABILITY_EPSILON,
         "model": dict(chain.metadata),
     }
@@ -322,7 +328,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ratio", type=float, required=True)
     _wing_options(p)
     p.add_argument("--segments", type=int, default=10)
-    p.add_argument("--method", choices=("linearized", "rollout"), default="linearized")
+    p.add_argument("--method", choices=("linearized", "rollout", "continuous"), default="linearized",
+                   help="linearized: finite-difference monodromy of MuJoCo's time-stepped map; rollout: fitted "
+                        "growth of perturbed rollouts; continuous: h -> 0 limit, mj_inverse derivatives + Magnus")
+    p.add_argument("--magnus-steps", type=int, default=128, help="Magnus steps per period (method continuous)")
     p.add_argument("--periods", type=int, default=24, help="flap periods of the rollout fit")
     p.add_argument("--hinge-order", choices=("bend-twist", "twist-bend"), default="bend-twist")
     p.add_argument("--json", action="store_true")

@@ -1,0 +1,117 @@
+"""Continuous-time linearisation of the chain (mjcf.continuous) against MuJoCo's own map."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from flapwing.mjcf import continuous
+from flapwing.mjcf.calibration import build_chain
+from flapwing.mjcf.growth import linearized_monodromy
+from flapwing.mjcf.motion import PrescribedMotion
+from flapwing.modal.floquet import FlightCondition
+from flapwing.modal.wing import baseline
+
+BENDING_LAG = baseline(cg_offset=0.0, centroid_offset=0.0)   # SPEC 3.1 case 1
+FEATHERING = FlightCondition(150.0, 0.85, 120.0)              # the feathering case of validation.cases
+
+
+@pytest.fixture(scope="module")
+def feathering_chain():
+    return build_chain(baseline(), 8, FEATHERING.cantilever_frequency_ratio)
+
+
+@pytest.fixture(scope="module")
+def feathering_linearisation(feathering_chain):
+    return continuous.identify(feathering_chain)
+
+
+def _max_multiplier(linearisation, condition, steps, wing=baseline()):
+    return float(np.max(np.abs(np.linalg.eigvals(
+        continuous.magnus_monodromy(linearisation, condition, wing.kinematics, steps)))))
+
+
+def test_identified_polynomial_equals_direct_linearisation(feathering_chain, feathering_linearisation):
+    # K(t), C(t) assembled from the fifteen matrices against central differences of mj_inverse
+    # at the drive state itself; both carry the same O(delta^2) ~ 1e-12 difference error, so
+    # 1e-8 of |K| leaves room only for round-off, not for a wrong term or sign
+    direct_chain = continuous.continuous_model(feathering_chain)
+    for drive in continuous.drive_states(FEATHERING, baseline().kinematics, np.array([0.3, 1.7, 4.0, 5.9])):
+        stiffness, damping = feathering_linearisation.matrices(drive)
+        expected_stiffness, expected_damping = continuous.inverse_dynamics_jacobians(direct_chain, drive)
+        scale = np.abs(expected_stiffness).max()
+        assert np.abs(stiffness - expected_stiffness).max() < 1e-8 * scale
+        assert np.abs(damping - expected_damping).max() < 1e-8 * scale
+
+
+def test_terms_the_wing_plane_forbids_vanish(feathering_linearisation):
+    # the undeformed chain is symmetric under reflection in its chord plane, and every elastic
+    # coordinate is odd under it, so the linear forces must be even in (w_x, w_y) -> -(w_x, w_y):
+    # no w_x w_z, w_y w_z, a_x or a_y terms (these are also the ones Eq. 36 has no term for)
+    lin = feathering_linearisation
+    scale = np.abs(lin.elastic_stiffness).max()
+    assert np.abs(lin.centrifugal[4:]).max() < 1e-9 * scale      # Q_xz, Q_yz
+    assert np.abs(lin.euler[:2]).max() < 1e-9 * scale            # L_x, L_y
+    assert np.abs(lin.centrifugal[:4]).max(axis=(1, 2)).min() > 1e-2 * scale   # the others are there
+    assert np.abs(lin.euler[2]).max() > 1e-2 * scale
+
+
+def test_magnus_integration_is_fourth_order(feathering_linearisation):
+    # errors against 1024 steps at 32, 64, 128 steps; measured orders 3.88, 3.94
+    reference = _max_multiplier(feathering_linearisation, FEATHERING, 1024)
+    errors = np.array([abs(_max_multiplier(feathering_linearisation, FEATHERING, n) - reference) for n in (32, 64, 128)])
+    orders = np.log2(errors[:-1] / errors[1:])
+    assert np.all((orders > 3.6) & (orders < 4.4))
+
+
+def test_undamped_monodromy_is_symplectic(feathering_chain):
+    result = continuous.continuous_monodromy(feathering_chain, FEATHERING, baseline().kinematics)
+    moduli = np.sort(np.abs(result.multipliers))
+    # Hamiltonian flow: det = 1 and moduli in reciprocal pairs (round-off level, 1e-9)
+    assert abs(abs(np.prod(result.multipliers)) - 1.0) < 1e-9
+    np.testing.assert_allclose(moduli * moduli[::-1], 1.0, atol=1e-9)
+    assert result.max_multiplier > 4.0     # the feathering point is strongly unstable (5.008)
+    # the steps/2 Richardson estimate is an estimate: within 3x of the error against 512 steps
+    reference = _max_multiplier(continuous.identify(feathering_chain), FEATHERING, 512)
+    error = abs(result.max_multiplier - reference)
+    assert error / 3 < result.extra["magnus_error"] < 3 * error
+
+
+@pytest.mark.parametrize("wing, condition, beta, order", [
+    (BENDING_LAG, FlightCondition(180.0, 0.873, 0.0), 0.0, 2.0),
+    (baseline(), FEATHERING, 0.0, 1.0),
+    (BENDING_LAG, FlightCondition(180.0, 0.873, 0.0), 0.02, 1.0),
+], ids=["bending-lag", "feathering", "damped"])
+def test_mujoco_time_stepping_converges_to_the_continuous_map(wing, condition, beta, order):
+    # MuJoCo's discrete map at h, h/2, h/4 (N = 8). Measured: bending-lag converges at second
+    # order, but with feathering rates or joint damping the semi-implicit Euler map is first
+    # order (errors halve exactly: 4.4e-2, 2.2e-2, 1.1e-2 with feathering). Richardson with the
+    # observed order then meets the continuous value to 2e-5 (the next order's remainder).
+    ratio = condition.cantilever_frequency_ratio
+    chain = build_chain(wing, 8, ratio, joint_damping_ratio=beta)
+    target = continuous.continuous_monodromy(chain, condition, wing.kinematics).max_multiplier
+    values = []
+    for fraction in (1.0, 0.5, 0.25):
+        stepped = build_chain(wing, 8, ratio, timestep=chain.model.opt.timestep * fraction, joint_damping_ratio=beta)
+        values.append(linearized_monodromy(PrescribedMotion(stepped, condition, wing.kinematics),
+                                           scheme="forward").max_multiplier)
+    errors = np.abs(np.array(values) - target)
+    observed = np.log2(errors[:-1] / errors[1:])
+    assert np.all(np.abs(observed - order) < 0.35)
+    extrapolated = values[-1] + (values[-1] - values[-2]) / (2.0**order - 1.0)
+    assert abs(extrapolated - target) < 2e-5 * target
+
+
+def test_switching_a_term_off_changes_the_answer(feathering_linearisation):
+    # the attribution runs zero one identified matrix; removing the Euler term L_z (phi** cos
+    # theta) changes max|mu| by O(1) at this point, so a switch that silently did nothing fails
+    full = _max_multiplier(feathering_linearisation, FEATHERING, 64)
+    euler = feathering_linearisation.euler.copy()
+    euler[2] = 0.0
+    switched = _max_multiplier(dataclasses.replace(feathering_linearisation, euler=euler), FEATHERING, 64)
+    assert abs(switched - full) > 0.1
+
+
+def test_bad_step_count_is_rejected(feathering_linearisation):
+    with pytest.raises(ValueError, match="steps"):
+        continuous.magnus_monodromy(feathering_linearisation, FEATHERING, baseline().kinematics, 3)
