@@ -29,7 +29,7 @@ from .wing import WingDefinition
 
 _WING_KEYS = {
     "mass", "bending_stiffness", "torsion_stiffness", "chord", "cg_offset", "centroid_offset",
-    "axis_offset", "mass_gyration2", "area_gyration2", "torsion_bending_ratio",
+    "axis_offset", "mass_gyration2", "area_gyration2", "torsion_bending_ratio", "lag_kinematics",
 }
 _SECTIONS = {"wing", "modes", "kinematics", "damping"}
 
@@ -56,6 +56,8 @@ def wing_from_mapping(document: dict) -> WingDefinition:
     for key, value in wing.items():
         if key == "torsion_bending_ratio":
             arguments[key] = _number(f"wing.{key}", value)
+        elif key == "lag_kinematics":
+            arguments[key] = value  # checked by WingDefinition
         else:
             arguments[key] = _distribution_value(f"wing.{key}", value)
     modes = _section(document, "modes")

@@ -182,14 +182,34 @@ def max_multiplier_batch(tables, s2: np.ndarray, phi: np.ndarray, reversible: bo
     return _batch(strain, kick_weights, c0, c1, c2, drifts, s2, phi, reversible)
 
 
+@njit(cache=True, nogil=True)
+def propagate_single(strain, kick_weights, c0, c1, c2, drifts, drift_integral, drift_decay, damped, s2, phi, y, p):
+    """The same schedule for one point with (n, 2n) matrices, the products done by BLAS.
+
+    One point has no lanes to fill, and at n >= 20 the lane kernel's scalar loops were
+    ~20 times slower than dgemm (20+16 modes, Theta = 120: 7 s against 0.4 s).
+    """
+    last = kick_weights.shape[0] - 1
+    for k in range(last + 1):
+        stiff = kick_weights[k] * s2 * strain + c0[k] + phi * (c1[k] + phi * c2[k])
+        p -= np.dot(stiff, y)
+        if k == last:
+            break
+        if damped:
+            y += np.dot(drift_integral[k], p)
+            p[:] = np.dot(drift_decay[k], p)
+        else:
+            y += drifts[k] * p
+
+
 def fundamental_matrix(tables, s2: float, phi: float) -> np.ndarray:
     """Fundamental matrix of one point over the schedule, state z = (y, y*), z(0) = I."""
     strain, kick_weights, c0, c1, c2, drifts, damped, drift_integral, drift_decay = tables
     n = strain.shape[0]
-    y, p = _identity_block(n, 1)
-    s2_lane, phi_lane = np.array([float(s2)]), np.array([float(phi)])
-    if damped:
-        propagate_block_damped(strain, kick_weights, c0, c1, c2, drift_integral, drift_decay, s2_lane, phi_lane, y, p)
-    else:
-        propagate_block(strain, kick_weights, c0, c1, c2, drifts, s2_lane, phi_lane, y, p)
-    return np.concatenate([y[:, :, 0], p[:, :, 0]])
+    y = np.ascontiguousarray(np.eye(n, 2 * n))
+    p = np.ascontiguousarray(np.eye(n, 2 * n, n))
+    if not damped:   # unused arguments still need a type
+        drift_integral = drift_decay = np.zeros((1, n, n))
+    propagate_single(strain, kick_weights, c0, c1, c2, drifts, np.ascontiguousarray(drift_integral),
+                     np.ascontiguousarray(drift_decay), bool(damped), float(s2), float(phi), y, p)
+    return np.concatenate([y, p])

@@ -16,6 +16,7 @@ from .damping import UNDAMPED
 from .errors import ParameterError
 from .modes import bending_modes, torsion_modes
 from .quadrature import span_quadrature
+from .section_lag import section_lag_terms
 from .wing import WingDefinition
 
 
@@ -193,6 +194,9 @@ def modal_system(wing: WingDefinition) -> ModalSystem:
         "feather_rate2": 0.25 * _blocks(-mats.Q, mats.B, mats.C),
         "flap_feather_sin": 0.5 * _blocks(-mats.G, coriolis_coupling, -mats.K),
     }
+    if wing.lag_kinematics == "section":
+        for name, addition in section_lag_terms(wing).items():
+            inertial[name] = inertial[name] + addition
     nodes = np.array([1.0])
     return ModalSystem(
         wing=wing, matrices=mats, torsion_eigenvalue=torsion_eigenvalue, bending_eigenvalue=bending_eigenvalue,

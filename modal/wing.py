@@ -18,6 +18,7 @@ from .damping import UNDAMPED, Damping, MatrixDamping, ModalDamping
 from .errors import ParameterError
 from .kinematics import HARMONIC, Kinematics
 
+LAG_KINEMATICS = ("paper", "section")
 MAX_MODES = 24  # per family; the stable mode forms hold well beyond this
 
 _DISTRIBUTION_FIELDS = (
@@ -51,6 +52,8 @@ class WingDefinition:
         bending_modes, torsion_modes: N_w and N_gamma.
         kinematics: the shapes phi-hat, theta-hat (Table 2: harmonic).
         damping: ModalDamping(zeta) (the paper's 2 zeta I) or MatrixDamping.
+        lag_kinematics: "paper" (v = 0 in the feather frame, Eq. 20 as derived) or "section"
+            (rigid in the section's own chord plane, the MuJoCo chain's limit: modal.section_lag).
     """
 
     mass: dist.Distribution = 1.0
@@ -67,6 +70,7 @@ class WingDefinition:
     torsion_modes: int = 1
     kinematics: Kinematics = field(default=HARMONIC)
     damping: Damping = field(default=UNDAMPED)
+    lag_kinematics: str = "paper"
 
     def __post_init__(self):
         for name in _DISTRIBUTION_FIELDS:
@@ -82,6 +86,8 @@ class WingDefinition:
             raise ParameterError("wing.torsion_bending_ratio", ratio, "must be a finite number > 0")
         if not isinstance(self.kinematics, Kinematics):
             raise ParameterError("kinematics", self.kinematics, "must be a flapwing.modal.Kinematics")
+        if self.lag_kinematics not in LAG_KINEMATICS:
+            raise ParameterError("wing.lag_kinematics", self.lag_kinematics, f"must be one of {', '.join(LAG_KINEMATICS)}")
         if not isinstance(self.damping, (ModalDamping, MatrixDamping)):
             raise ParameterError("damping", self.damping, "must be ModalDamping or MatrixDamping")
         if isinstance(self.damping, MatrixDamping) and len(self.damping.matrix) != self.mode_count:
@@ -122,7 +128,7 @@ class WingDefinition:
         record = {name: getattr(self, name).describe() for name in _DISTRIBUTION_FIELDS}
         record.update(torsion_bending_ratio=self.torsion_bending_ratio, bending_modes=self.bending_modes,
                       torsion_modes=self.torsion_modes, kinematics=self.kinematics.describe(),
-                      damping=self.damping.describe())
+                      damping=self.damping.describe(), lag_kinematics=self.lag_kinematics)
         return record
 
 

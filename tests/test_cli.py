@@ -82,3 +82,29 @@ def test_record_a_validation_case(tmp_path):
     assert "/tip/modal_w_hat" in entity_paths(tmp_path / "damped.rrd")
     result = run("record", "--case", "nope", "--out", str(tmp_path / "x.rrd"), check=False)
     assert result.returncode == 2 and "unknown case" in result.stderr
+
+
+def test_mujoco_continuous_and_attribute_and_chain_study(tmp_path):
+    record = json.loads(run("mujoco", "--phi", "150", "--ratio", "0.85", "--theta", "120", "--segments", "6",
+                            "--method", "continuous", "--json").stdout)
+    assert record["method"] == "continuous" and record["segments"] == 6 and record["stable"] is False
+    assert record["magnus_error"] < 1e-4 * record["max_multiplier"]    # its own Richardson error estimate
+    assert record["growth_per_period"] == pytest.approx(np.log(record["max_multiplier"]))
+    # the section-rigid modal model through the same CLI option everywhere
+    paper = json.loads(run("floquet", "--phi", "150", "--ratio", "0.85", "--theta", "120", "--json").stdout)
+    section = json.loads(run("floquet", "--phi", "150", "--ratio", "0.85", "--theta", "120", "--lag-kinematics",
+                             "section", "--json").stdout)
+    assert section["inputs"]["wing"]["lag_kinematics"] == "section"
+    # 2+1 modes as printed: 8.138 (paper) against 6.472 (section); the section terms are O(1),
+    # so they move even this unconverged value by > 10 %
+    assert abs(section["max_multiplier"] / paper["max_multiplier"] - 1.0) > 0.1
+    result = run("attribute", "--case", "coupled", "--segments", "4,8", "--projection-segments", "8", "--quiet",
+                 "--out", str(tmp_path / "a.md"), check=False)
+    assert result.returncode == 2 and "--segments" in result.stderr   # a Richardson ladder needs three N
+    run("attribute", "--case", "coupled", "--segments", "4,8,16", "--projection-segments", "8", "--quiet",
+        "--out", str(tmp_path / "a.md"))
+    report = json.loads((tmp_path / "a.json").read_text())["cases"][0]
+    assert [row["switched_off"] for row in report["rows"]] == ["none", "Q_yy"]
+    assert "Ritz projection" in (tmp_path / "a.md").read_text()
+    study = run("chain-study", "--segments", "4,8,16", "--out", str(tmp_path / "c.md")).stdout
+    assert "bend-twist" in study and "twist-bend" in study and (tmp_path / "c.md").exists()

@@ -1,15 +1,13 @@
 """Continuous-time linearisation of the chain (mjcf.continuous) against MuJoCo's own map."""
 
-import dataclasses
-
 import numpy as np
 import pytest
-
 from flapwing.mjcf import continuous
 from flapwing.mjcf.calibration import build_chain
 from flapwing.mjcf.growth import linearized_monodromy
 from flapwing.mjcf.motion import PrescribedMotion
-from flapwing.modal.floquet import FlightCondition
+from flapwing.modal import frame_form
+from flapwing.modal.floquet import FlightCondition, floquet
 from flapwing.modal.wing import baseline
 
 BENDING_LAG = baseline(cg_offset=0.0, centroid_offset=0.0)   # SPEC 3.1 case 1
@@ -28,7 +26,7 @@ def feathering_linearisation(feathering_chain):
 
 def _max_multiplier(linearisation, condition, steps, wing=baseline()):
     return float(np.max(np.abs(np.linalg.eigvals(
-        continuous.magnus_monodromy(linearisation, condition, wing.kinematics, steps)))))
+        frame_form.magnus_monodromy(linearisation, condition, wing.kinematics, steps)))))
 
 
 def test_identified_polynomial_equals_direct_linearisation(feathering_chain, feathering_linearisation):
@@ -36,7 +34,7 @@ def test_identified_polynomial_equals_direct_linearisation(feathering_chain, fea
     # at the drive state itself; both carry the same O(delta^2) ~ 1e-12 difference error, so
     # 1e-8 of |K| leaves room only for round-off, not for a wrong term or sign
     direct_chain = continuous.continuous_model(feathering_chain)
-    for drive in continuous.drive_states(FEATHERING, baseline().kinematics, np.array([0.3, 1.7, 4.0, 5.9])):
+    for drive in frame_form.drive_states(FEATHERING, baseline().kinematics, np.array([0.3, 1.7, 4.0, 5.9])):
         stiffness, damping = feathering_linearisation.matrices(drive)
         expected_stiffness, expected_damping = continuous.inverse_dynamics_jacobians(direct_chain, drive)
         scale = np.abs(expected_stiffness).max()
@@ -106,12 +104,25 @@ def test_switching_a_term_off_changes_the_answer(feathering_linearisation):
     # the attribution runs zero one identified matrix; removing the Euler term L_z (phi** cos
     # theta) changes max|mu| by O(1) at this point, so a switch that silently did nothing fails
     full = _max_multiplier(feathering_linearisation, FEATHERING, 64)
-    euler = feathering_linearisation.euler.copy()
-    euler[2] = 0.0
-    switched = _max_multiplier(dataclasses.replace(feathering_linearisation, euler=euler), FEATHERING, 64)
+    switched = _max_multiplier(feathering_linearisation.without("L_z"), FEATHERING, 64)
     assert abs(switched - full) > 0.1
+    assert np.all(feathering_linearisation.without("L_z").euler[2] == 0.0)
+    assert np.array_equal(feathering_linearisation.without("L_z").centrifugal, feathering_linearisation.centrifugal)
+    with pytest.raises(ValueError, match="Q_ab"):
+        feathering_linearisation.without("Q_ab")
+
+
+@pytest.mark.parametrize("wing, condition", [(baseline(), FEATHERING), (baseline(bending_modes=4, torsion_modes=3),
+                                                                       FlightCondition(180.0, 0.873, 60.0))])
+def test_modal_frame_form_is_eq_36(wing, condition):
+    # Eq. (36) rewritten in w, a (frame_form.modal_frame_system) integrated by the Magnus method
+    # against the symplectic splitting solver of modal.floquet: the same multiplier to 1e-7
+    # (Magnus 256 steps: its error is ~1e-8 at these points), so every sign of the mapping is right
+    system = frame_form.modal_frame_system(wing, condition.cantilever_frequency_ratio)
+    magnus = _max_multiplier(system, condition, 256, wing)
+    assert magnus == pytest.approx(floquet(wing, condition).max_multiplier, rel=1e-7)
 
 
 def test_bad_step_count_is_rejected(feathering_linearisation):
     with pytest.raises(ValueError, match="steps"):
-        continuous.magnus_monodromy(feathering_linearisation, FEATHERING, baseline().kinematics, 3)
+        frame_form.magnus_monodromy(feathering_linearisation, FEATHERING, baseline().kinematics, 3)

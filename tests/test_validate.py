@@ -62,8 +62,8 @@ def test_dask_localcluster_path_runs_real_chain_points(tmp_path):
         results = run_sweep(items, ResultStore(tmp_path / "points.jsonl"), scheduler=cluster.scheduler_address)
     local = chain_multiplier(case.chain_wing, 180.0, 0.873, 0.0, 4, 0.0)
     assert results[items[0].key]["value"] == pytest.approx(local, rel=1e-12)  # same numbers on the cluster
-    # N = 4, 6, the two refined time steps and the rollout fit
-    assert len(results) == len(items) == 5 and all("value" in r for r in results.values())
+    # N = 4, 6 (continuous time), MuJoCo's time-stepped map at N = 4 for three steps, and the rollout fit
+    assert len(results) == len(items) == 6 and all("value" in r for r in results.values())
 
 
 def test_user_cases_from_toml(tmp_path):

@@ -101,11 +101,13 @@ def run_benchmark(grid: int = 601, sample: int = 100, out: Path | None = None) -
     return report
 
 
-def run_mujoco_benchmark(segments=(20, 40), batch: int = 64, loop_sample: int = 2, out: Path | None = None) -> dict:
+def run_mujoco_benchmark(segments=(20, 40), batch: int = 64, loop_sample: int = 2, out: Path | None = None,
+                         continuous_only=(80,)) -> dict:
     """Cost of one linearised monodromy and of 64 one-period rollouts, Python loop vs mujoco.rollout.
 
     Two monodromies per N: MuJoCo's time-stepped map by central differences of whole-period
     rollouts, and the continuous-time map (mj_inverse derivatives + Magnus, 128 + 64 steps).
+    At the ``continuous_only`` N the time-stepped map (~16x the N = 40 cost) is not run.
 
     The Python loop (mj_step per step, qfrc_applied set per step) is timed on ``loop_sample``
     rollouts and scaled to ``batch``; mujoco.rollout runs the whole batch on all cores.
@@ -153,6 +155,15 @@ def run_mujoco_benchmark(segments=(20, 40), batch: int = 64, loop_sample: int = 
             f"python_loop_{batch}_rollouts_seconds": loop_seconds, f"mujoco_rollout_{batch}_rollouts_seconds": rollout_seconds,
             "rollout_speedup": loop_seconds / rollout_seconds,
         })
+    for count in continuous_only:
+        chain = build_chain(wing, count, condition.cantilever_frequency_ratio)
+        started = time.perf_counter()
+        continuous = continuous_monodromy(chain, condition, wing.kinematics)
+        report["cases"].append({"segments": count, "nv": chain.model.nv,
+                                "continuous_monodromy_seconds": time.perf_counter() - started,
+                                "continuous_max_multiplier": continuous.max_multiplier,
+                                "continuous_magnus_error": continuous.extra["magnus_error"],
+                                "continuous_identify_seconds": continuous.extra["identify_seconds"]})
     if out is not None:
         write_json_atomic(out, report)
     return report

@@ -18,6 +18,13 @@ from flapwing.modal.errors import ParameterError
 from flapwing.modal.wing import WingDefinition, baseline
 
 SPEC_POINT = (180.0, 0.873)
+FEATHERING_REFERENCE = "modal like-with-like, section-rigid lag (the chain's kinematics), 20+16 modes"
+# The coupled chains converge at first order in N (second-order kinematics of the hinges),
+# so a first-order Richardson step leaves an O(N^-2) remainder. Measured with the quick
+# ladder N = 10, 20, 40 (full 20, 40, 80 in docs/validation_full.md): coupled -0.10 % on
+# max|mu|, -1.05 % on growth; feathering -1.35 %, -0.55 %. Tolerances 2 % on both.
+COUPLED_TOLERANCE, COUPLED_GROWTH_TOLERANCE = 0.02, 0.02
+FEATHERING_TOLERANCE, FEATHERING_GROWTH_TOLERANCE = 0.02, 0.02
 
 
 @dataclass(frozen=True)
@@ -27,8 +34,9 @@ class ValidationCase:
     chain_wing: WingDefinition
     modal_variants: dict
     like_with_like: str
-    tolerance: float | None
+    tolerance: float | None               # on max|mu| (None: reported, not asserted)
     order: float = 2.0
+    growth_tolerance: float = 0.01        # on the growth per period, unstable points (issue 4: 1 %)
     feather_stroke_deg: float = 0.0
     zeta: float = 0.0                     # damping ratio of the first bending mode, joint damping on both sides
     points: tuple = (SPEC_POINT,)
@@ -57,18 +65,24 @@ def named_cases() -> dict[str, ValidationCase]:
                         "modal, tension at the EA (e_A = 0, k_A = 0), 12+10 modes":
                             baseline(area_gyration2=0.0, centroid_offset=0.0, bending_modes=12, torsion_modes=10),
                         "modal, paper's 2+1 modes": baseline()},
-                       "modal like-with-like (e_A = e, k_A = 0), 12+10 modes", None, order=1.0,
-                       hinge_orders=("bend-twist", "twist-bend"),
-                       notes=("the chain converges at first order here (docs/chain_convergence.md)",
+                       "modal like-with-like (e_A = e, k_A = 0), 12+10 modes", COUPLED_TOLERANCE, order=1.0,
+                       growth_tolerance=COUPLED_GROWTH_TOLERANCE, hinge_orders=("bend-twist", "twist-bend"),
+                       notes=("the chain converges at first order here (docs/lag_kinematics.md)",
                               "attribution: as printed -> k_A = 0 switches the trapeze term off (modal side); "
                               "e_A = e -> 0 moves the tension line from the CG to the EA; twist-bend changes the "
-                              "chain's second-order kinematics")),
+                              "chain's second-order kinematics; at Theta = 0 the section-rigid lag terms vanish "
+                              "(a_z = w_x = w_z = 0), so both lag kinematics give the same modal value")),
         ValidationCase("feathering", "baseline CG offset, Theta = 120 deg", baseline(),
-                       {"modal as printed, 8+6 modes": baseline(bending_modes=8, torsion_modes=6),
-                        "modal like-with-like (e_A = e, k_A = 0), 8+6 modes": baseline(area_gyration2=0.0, bending_modes=8,
-                                                                                    torsion_modes=6)},
-                       "modal like-with-like (e_A = e, k_A = 0), 8+6 modes", None, order=1.0, feather_stroke_deg=120.0,
-                       points=((150.0, 0.85),), hinge_orders=("bend-twist", "twist-bend")),
+                       {"modal as printed, 12+10 modes": baseline(bending_modes=12, torsion_modes=10),
+                        "modal like-with-like (e_A = e, k_A = 0), 12+10 modes": baseline(area_gyration2=0.0, bending_modes=12,
+                                                                                      torsion_modes=10),
+                        FEATHERING_REFERENCE: baseline(area_gyration2=0.0, bending_modes=20, torsion_modes=16,
+                                                       lag_kinematics="section")},
+                       FEATHERING_REFERENCE, FEATHERING_TOLERANCE, order=1.0, growth_tolerance=FEATHERING_GROWTH_TOLERANCE,
+                       feather_stroke_deg=120.0, points=((150.0, 0.85),), hinge_orders=("bend-twist", "twist-bend"),
+                       notes=("the paper's v = 0 lag kinematics drop the in-plane displacement of a bent, twisted "
+                              "section; the chain is rigid in its own chord plane (lag_kinematics = 'section', "
+                              "docs/lag_kinematics.md)",)),
         ValidationCase("damped", "bending-lag with stiffness-proportional damping, zeta_w1 = 0.02 on both sides",
                        baseline(**UNCOUPLED), {"modal, 6 bending modes, exported joint damping": lag_modal},
                        "modal, 6 bending modes, exported joint damping", 5e-3, zeta=0.02),
@@ -80,7 +94,7 @@ def named_cases() -> dict[str, ValidationCase]:
     )}
 
 
-_CASE_KEYS = {"name", "description", "theta", "zeta", "tolerance", "order", "points", "chain", "modal"}
+_CASE_KEYS = {"name", "description", "theta", "zeta", "tolerance", "growth_tolerance", "order", "points", "chain", "modal"}
 
 
 def load_cases(path) -> dict[str, ValidationCase]:
@@ -99,13 +113,19 @@ def load_cases(path) -> dict[str, ValidationCase]:
         points = tuple((float(p), float(s)) for p, s in entry["points"])
         chain = wing_from_mapping(entry.get("chain", {}))
         modal = wing_from_mapping(entry.get("modal", entry.get("chain", {})))
-        tolerance = entry.get("tolerance")
-        if tolerance is not None and not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance) and tolerance > 0):
-            raise ParameterError(f"case[{index}].tolerance", tolerance, "must be a number > 0")
+        tolerance = _positive_or_none(f"case[{index}].tolerance", entry.get("tolerance"))
+        growth_tolerance = _positive_or_none(f"case[{index}].growth_tolerance", entry.get("growth_tolerance", 0.01))
         label = "modal (user)"
         cases[entry["name"]] = ValidationCase(entry["name"], entry.get("description", "user case"), chain, {label: modal},
-                                              label, tolerance, float(entry.get("order", 2.0)),
+                                              label, tolerance, float(entry.get("order", 2.0)), growth_tolerance,
                                               float(entry.get("theta", 0.0)), float(entry.get("zeta", 0.0)), points)
     if not cases:
         raise ParameterError("cases file", str(path), "defines no [[case]]")
     return cases
+
+
+def _positive_or_none(field_name: str, value):
+    if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
+                              or not math.isfinite(value) or value <= 0):
+        raise ParameterError(field_name, value, "must be a number > 0")
+    return value

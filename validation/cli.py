@@ -23,6 +23,9 @@ def _wing_options(parser: argparse.ArgumentParser, theta: bool = True) -> None:
     parser.add_argument("--wing", type=Path, help="wing definition TOML (default: the paper's Table 2 baseline)")
     parser.add_argument("--modes", type=_modes, help="bending,torsion mode counts N_w,N_gamma (default 2,1)")
     parser.add_argument("--zeta", type=float, help="the paper's modal damping ratio zeta (2 zeta I)")
+    parser.add_argument("--lag-kinematics", choices=("paper", "section"),
+                        help="paper: v = 0 in the feather frame (Eq. 20); section: rigid in the section's chord "
+                             "plane, the MuJoCo chain's limit (docs/lag_kinematics.md)")
     if theta:
         parser.add_argument("--theta", type=float, default=0.0, help="feathering stroke Theta, deg (default 0)")
 
@@ -37,6 +40,8 @@ def load_wing_from_args(args, zeta_is_modal: bool = True):
         wing = replace(wing, bending_modes=args.modes[0], torsion_modes=args.modes[1])
     if args.zeta is not None and zeta_is_modal:
         wing = replace(wing, damping=ModalDamping(args.zeta))
+    if getattr(args, "lag_kinematics", None):
+        wing = replace(wing, lag_kinematics=args.lag_kinematics)
     return wing
 
 
@@ -214,11 +219,32 @@ def command_chain_study(args) -> int:
 
     from .chain_study import study
 
-    text = study(tuple(int(n) for n in args.segments.split(",")))
+    text = study(_segment_ladder(args.segments))
     if args.out:
         write_text_atomic(args.out, text)
     print(text)
     return 0
+
+
+def command_attribute(args) -> int:
+    from .attribution import run_attribution
+
+    segments = _segment_ladder(args.segments, minimum=3)
+    text = run_attribution(args.case or ["coupled", "feathering"], segments, args.projection_segments, args.hinge_order,
+                           args.out, None if args.quiet else lambda message: print(message, file=sys.stderr))
+    print(text)
+    return 0
+
+
+def _segment_ladder(text: str, minimum: int = 2) -> tuple[int, ...]:
+    try:
+        segments = tuple(int(n) for n in text.split(","))
+    except ValueError:
+        raise ParameterError("--segments", text, "must be comma-separated integers, e.g. 20,40,80") from None
+    if len(segments) < minimum or any(b != 2 * a for a, b in zip(segments, segments[1:])):
+        raise ParameterError("--segments", text, f"must be at least {minimum} values doubling at each step "
+                             "(Richardson), e.g. 20,40,80")
+    return segments
 
 
 def command_demo(args) -> int:
@@ -338,7 +364,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=command_mujoco)
 
     p = commands.add_parser("chain-study", help="MuJoCo chain convergence in N and hinge order vs the modal model")
-    p.add_argument("--segments", default="10,20,40", help="comma-separated N ladder")
+    p.add_argument("--segments", default="10,20,40,80", help="comma-separated N ladder, doubling")
     p.add_argument("--out", type=Path, help="also write the Markdown tables here")
     p.set_defaults(handler=command_chain_study)
 
@@ -350,11 +376,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = commands.add_parser("validate", help="modal vs MuJoCo agreement on the named cases; resumable sweep")
     p.add_argument("--case", action="append", help="case name (repeatable; default: all)")
     p.add_argument("--cases-file", type=Path, help="TOML file of extra [[case]] entries")
-    p.add_argument("--quick", action="store_true", help="N = 8, 16 instead of 10, 20, 40")
+    p.add_argument("--quick", action="store_true", help="N = 10, 20, 40 instead of 20, 40, 80")
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: local processes)")
     p.add_argument("--out", type=Path, default=Path("runs/validate"))
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(handler=command_validate)
+
+    p = commands.add_parser("attribute", help="term-by-term attribution of chain-modal differences (SPEC 2.4)")
+    p.add_argument("--case", action="append", help="case name (repeatable; default: coupled, feathering)")
+    p.add_argument("--segments", default="20,40,80", help="comma-separated N ladder, doubling")
+    p.add_argument("--projection-segments", type=int, default=80, help="N of the Ritz-projected matrix comparison")
+    p.add_argument("--hinge-order", choices=("bend-twist", "twist-bend"), default="bend-twist")
+    p.add_argument("--out", type=Path, default=Path("runs/attribution.md"), help="Markdown report (JSON beside it)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(handler=command_attribute)
 
     p = commands.add_parser("record", help="Rerun recording (.rrd) of the MuJoCo chain deforming")
     p.add_argument("--case", default="bending-lag", help="validation case (wing, Theta, default point)")

@@ -1,10 +1,16 @@
 """``flapwing validate`` and ``flapwing demo``: modal Floquet against the MuJoCo chain.
 
 Every chain multiplier is a work item of a resumable sweep (local processes or Dask); the
-modal values are cheap and computed in-process. Per case: max|mu| of each modal variant
-and of the chain for each N, Richardson extrapolation with the case's measured order, the
-relative difference in growth on unstable points, verdict confusion counts on the grid
-(points within one cell of a modal boundary counted apart), and the convergence in N.
+modal values are cheap and computed in-process. Per case and point:
+
+* the chain's continuous-time linearised monodromy (mjcf.continuous) for each N, doubling,
+  extrapolated with the observed order (the case's measured order when not asymptotic);
+* MuJoCo's own time-stepped map at the first N for three time steps (linearised monodromy
+  by finite differences of rollouts), converging to the continuous value, and the
+  rollout-fit estimator at the default step against it;
+* max|mu| of each modal variant, its convergence in modes, the relative difference in
+  growth on unstable points; verdict confusion counts on the grid (points within one
+  cell of a modal boundary counted apart).
 """
 
 from __future__ import annotations
@@ -17,7 +23,8 @@ from pathlib import Path
 import numpy as np
 from scipy.ndimage import maximum_filter, minimum_filter
 
-from flapwing.mjcf.calibration import build_chain
+from flapwing.mjcf.calibration import DEFAULT_H_OMEGA_MAX, build_chain
+from flapwing.mjcf.continuous import continuous_monodromy
 from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
 from flapwing.mjcf.growth import linearized_monodromy, rollout_growth
 from flapwing.mjcf.motion import PrescribedMotion
@@ -27,18 +34,24 @@ from flapwing.modal.results import write_json_atomic, write_text_atomic
 
 from . import plotting
 from .cases import SPEC_POINT, ValidationCase, named_cases
+from .extrapolation import observed_order, richardson
 from .sweep import ResultStore, WorkItem, run_sweep
 
-QUICK_SEGMENTS, FULL_SEGMENTS, GRID_SEGMENTS = (10, 20), (10, 20, 40), 8
-GROWTH_TOLERANCE = 0.01  # issue 4: growth per period within 1 % on unstable points
+QUICK_SEGMENTS, FULL_SEGMENTS, GRID_SEGMENTS = (10, 20, 40), (20, 40, 80), 8
 
 
 def chain_multiplier(wing, flap_stroke_deg: float, ratio: float, feather_stroke_deg: float, segments: int,
                      zeta: float, hinge_order: str = "bend-twist", h_omega_max: float | None = None) -> float:
-    """max|mu| of the chain's linearised one-period map (forward differences)."""
+    """max|mu| of the chain's linearised one-period map.
+
+    h_omega_max None: the continuous-time map (mjcf.continuous); a number: MuJoCo's
+    time-stepped map at that h omega_max, by forward differences of whole-period rollouts.
+    """
     beta = damping_ratio_to_beta(zeta, ratio) if zeta else 0.0
     chain = build_chain(wing, segments, ratio, hinge_order, joint_damping_ratio=beta, h_omega_max=h_omega_max)
     condition = FlightCondition(flap_stroke_deg, ratio, feather_stroke_deg)
+    if h_omega_max is None:
+        return continuous_monodromy(chain, condition, wing.kinematics).max_multiplier
     return linearized_monodromy(PrescribedMotion(chain, condition, wing.kinematics), scheme="forward").max_multiplier
 
 
@@ -64,8 +77,8 @@ def _modal_wing(case: ValidationCase, variant: str, ratio: float):
     return _with_case_damping(case.modal_variants[variant], case, ratio)
 
 
-STEP_LADDER = (0.75, 0.375)  # h omega_max of the time-step study (default 1.5)
-MODE_LADDER = ((2, 1), (4, 2), (8, 4), (12, 6), (12, 10))
+STEP_LADDER = (DEFAULT_H_OMEGA_MAX, 0.75, 0.375)  # h omega_max of MuJoCo's time-stepped map
+MODE_LADDER = ((2, 1), (4, 2), (8, 4), (12, 6), (12, 10), (16, 12), (20, 16))
 
 
 def _key(case, stroke, ratio, segments, hinge_order="bend-twist", h_omega_max=None):
@@ -90,10 +103,10 @@ def work_items(cases, segments) -> list[WorkItem]:
             key = _key(case, stroke, ratio, count, order, step)
             items[key] = WorkItem(key, chain_multiplier, (case.chain_wing, stroke, ratio, case.feather_stroke_deg, count,
                                                           case.zeta, order, step))
-        for stroke, ratio in case.points:  # the rollout estimator at the finest N, against the linearised one
-            key = _key(case, stroke, ratio, segments[-1]) + "/rollout"
+        for stroke, ratio in case.points:  # the rollout estimator against MuJoCo's linearised map, same N and h
+            key = _key(case, stroke, ratio, segments[0]) + "/rollout"
             items[key] = WorkItem(key, rollout_fit, (case.chain_wing, stroke, ratio, case.feather_stroke_deg,
-                                                     segments[-1], case.zeta))
+                                                     segments[0], case.zeta))
     return list(items.values())
 
 
@@ -105,49 +118,59 @@ def _value(results, case, stroke, ratio, count, hinge_order="bend-twist", h_omeg
 
 
 def _mode_convergence(case, condition, ratio) -> dict:
-    """max|mu| of the like-with-like modal variant against N_w + N_gamma (fewer for one family)."""
+    """max|mu| of the like-with-like modal variant against N_w + N_gamma, up to its own counts."""
     undamped = case.modal_variants[case.like_with_like]
-    ladder = dict.fromkeys((b, t if undamped.torsion_modes else 0) for b, t in MODE_LADDER)
+    ladder = dict.fromkeys((b, t if undamped.torsion_modes else 0) for b, t in MODE_LADDER
+                           if b <= max(undamped.bending_modes, 12) and t <= max(undamped.torsion_modes, 10))
     return {f"{b}+{t}": floquet(_with_case_damping(undamped.with_modes(b, t), case, ratio), condition).max_multiplier
             for b, t in ladder}
 
 
+def _timestep_study(case, results, stroke, ratio, segments, continuous) -> dict:
+    """MuJoCo's time-stepped map at the first N, extrapolated in h on its own, against the continuous one."""
+    stepped = [_value(results, case, stroke, ratio, segments[0], case.hinge_orders[0], step) for step in STEP_LADDER]
+    order = observed_order(stepped)
+    limit = richardson(stepped, 1.0)[0] if order is not None and order > 0.3 else None
+    errors = [value - continuous for value in stepped]
+    return {"segments": segments[0], "h_omega_max": list(STEP_LADDER), "max_multiplier": stepped,
+            "observed_order": order, "extrapolated": limit, "continuous": continuous,
+            "extrapolated_vs_continuous": None if limit is None else limit / continuous - 1.0,
+            "error_orders": [math.log2(abs(a / b)) if b != 0.0 else None for a, b in zip(errors, errors[1:])]}
+
+
+def _point_report(case: ValidationCase, results: dict, segments, stroke: float, ratio: float) -> dict:
+    condition = FlightCondition(stroke, ratio, case.feather_stroke_deg)
+    modal = {label: floquet(_modal_wing(case, label, ratio), condition).max_multiplier for label in case.modal_variants}
+    chain = [_value(results, case, stroke, ratio, n) for n in segments]
+    extrapolated, order, observed = richardson(chain, case.order)
+    reference = modal[case.like_with_like]
+    unstable = reference > 1 + INSTABILITY_EPSILON
+    growth_error = (math.log(extrapolated) / math.log(reference) - 1.0) if unstable and extrapolated > 1 else None
+    other_orders = {order_name: dict(zip(map(str, segments), [_value(results, case, stroke, ratio, n, order_name)
+                                                              for n in segments]))
+                    for order_name in case.hinge_orders[1:]}
+    timestep = _timestep_study(case, results, stroke, ratio, segments, chain[0])
+    fit = results[_key(case, stroke, ratio, segments[0]) + "/rollout"]
+    fit = fit.get("value", {"error": fit.get("error")})
+    entry = {"flap_stroke_deg": stroke, "ratio": ratio, "feather_stroke_deg": case.feather_stroke_deg,
+             "modal": modal, "chain": dict(zip(map(str, segments), chain)), "chain_extrapolated": extrapolated,
+             "chain_other_hinge_orders": other_orders,
+             "rollout_estimator": {"segments": segments[0], "h_omega_max": DEFAULT_H_OMEGA_MAX, **fit,
+                                   "linearized_growth_per_period": math.log(timestep["max_multiplier"][0])},
+             "timestep_study": timestep, "mode_convergence": _mode_convergence(case, condition, ratio),
+             "extrapolation_order": order, "order_observed": observed, "observed_order": observed_order(chain),
+             "relative_difference": {label: extrapolated / value - 1.0 for label, value in modal.items()},
+             "growth_relative_error": growth_error}
+    if case.tolerance is not None:
+        entry["agrees"] = (abs(extrapolated / reference - 1.0) <= case.tolerance
+                           and (growth_error is None or abs(growth_error) <= case.growth_tolerance))
+    return entry
+
+
 def case_report(case: ValidationCase, results: dict, segments) -> dict:
-    points = []
-    for stroke, ratio in case.points:
-        condition = FlightCondition(stroke, ratio, case.feather_stroke_deg)
-        modal = {label: floquet(_modal_wing(case, label, ratio), condition).max_multiplier for label in case.modal_variants}
-        chain = [_value(results, case, stroke, ratio, n) for n in segments]
-        extrapolated = chain[-1] + (chain[-1] - chain[-2]) / (2.0**case.order - 1.0)
-        reference = modal[case.like_with_like]
-        observed = (math.log2(abs(chain[-3] - chain[-2]) / abs(chain[-2] - chain[-1]))
-                    if len(chain) >= 3 and chain[-2] != chain[-1] else None)
-        unstable = reference > 1 + INSTABILITY_EPSILON
-        growth_error = (math.log(extrapolated) / math.log(reference) - 1.0) if unstable and extrapolated > 1 else None
-        other_orders = {order: dict(zip(map(str, segments), [_value(results, case, stroke, ratio, n, order) for n in segments]))
-                        for order in case.hinge_orders[1:]}
-        steps = [chain[0]] + [_value(results, case, stroke, ratio, segments[0], case.hinge_orders[0], step) for step in STEP_LADDER]
-        step_differences = np.abs(np.diff(steps))
-        step_order = (float(np.log2(step_differences[0] / step_differences[1]))
-                      if step_differences[1] > 1e-12 * abs(steps[-1]) else None)
-        fit = results[_key(case, stroke, ratio, segments[-1]) + "/rollout"]
-        fit = fit.get("value", {"error": fit.get("error")})
-        entry = {"flap_stroke_deg": stroke, "ratio": ratio, "feather_stroke_deg": case.feather_stroke_deg,
-                 "modal": modal, "chain": dict(zip(map(str, segments), chain)), "chain_extrapolated": extrapolated,
-                 "chain_other_hinge_orders": other_orders,
-                 "rollout_estimator": {"segments": segments[-1], **fit,
-                                       "linearized_growth_per_period": math.log(chain[-1])},
-                 "timestep_study": {"segments": segments[0], "h_omega_max": [1.5, *STEP_LADDER], "max_multiplier": steps,
-                                    "relative_change_first_halving": steps[1] / steps[0] - 1.0, "observed_order": step_order},
-                 "mode_convergence": _mode_convergence(case, condition, ratio),
-                 "extrapolation_order": case.order, "observed_order": observed,
-                 "relative_difference": {label: extrapolated / value - 1.0 for label, value in modal.items()},
-                 "growth_relative_error": growth_error}
-        if case.tolerance is not None:
-            entry["agrees"] = (abs(extrapolated / reference - 1.0) <= case.tolerance
-                               and (growth_error is None or abs(growth_error) <= GROWTH_TOLERANCE))
-        points.append(entry)
-    report = {"case": case.name, "description": case.description, "tolerance": case.tolerance, "zeta": case.zeta,
+    points = [_point_report(case, results, segments, stroke, ratio) for stroke, ratio in case.points]
+    report = {"case": case.name, "description": case.description, "tolerance": case.tolerance,
+              "growth_tolerance": case.growth_tolerance, "zeta": case.zeta,
               "like_with_like": case.like_with_like, "points": points, "notes": list(case.notes)}
     if case.grid:
         report["grid"] = grid_report(case, results)
@@ -243,7 +266,9 @@ def _figures(out: Path, reports) -> list[str]:
 
 def _markdown(summary: dict) -> str:
     lines = ["# flapwing validation: modal Floquet vs MuJoCo chain", "",
-             f"Chain: linearised monodromy, N = {summary['segments']}, extrapolated with each case's measured order. "
+             f"Chain: continuous-time linearised monodromy (mjcf.continuous), N = {summary['segments']}, extrapolated "
+             "with the observed order (the case's measured order where the values are not yet asymptotic); MuJoCo's "
+             "time-stepped map at the first N for three time steps. "
              f"Overall: **{'passed' if summary['passed'] else 'FAILED'}** in {summary['elapsed_seconds']:.0f} s.", ""]
     for report in summary["cases"]:
         lines += [f"## {report['case']}: {report['description']}", ""]
@@ -254,27 +279,33 @@ def _markdown(summary: dict) -> str:
             lines += [f"| {label} | {value:.5f} | {100 * point['relative_difference'][label]:+.2f} % |"
                       for label, value in point["modal"].items()]
             lines += [f"| MuJoCo chain N = {n} | {v:.5f} | |" for n, v in point["chain"].items()]
-            order = f", observed order {point['observed_order']:.2f}" if point["observed_order"] else ""
-            lines += [f"| MuJoCo chain, extrapolated (order {point['extrapolation_order']:g}{order}) | "
+            how = "observed" if point["order_observed"] else "case's measured"
+            lines += [f"| MuJoCo chain, extrapolated ({how} order {point['extrapolation_order']:.2f}) | "
                       f"{point['chain_extrapolated']:.5f} | |", ""]
             for order, values in point["chain_other_hinge_orders"].items():
-                lines.append(f"- chain with {order} hinges: " + ", ".join(f"N = {n}: {v:.5f}" for n, v in values.items()))
+                limit, used, observed = richardson(list(values.values()), 1.0)
+                tail = f"; extrapolated (order {used:.2f}) {limit:.5f}" if observed else "; not monotone in N"
+                lines.append(f"- chain with {order} hinges: " + ", ".join(f"N = {n}: {v:.5f}" for n, v in values.items()) + tail)
             fit = point["rollout_estimator"]
             if "growth_per_period" in fit:
-                lines.append(f"- estimators at N = {fit['segments']}: rollout fit {fit['growth_per_period']:.5f} +- "
-                             f"{fit['standard_error']:.1e} per period ({fit['periods_fitted']} periods) vs linearised "
-                             f"{fit['linearized_growth_per_period']:.5f}")
+                lines.append(f"- MuJoCo estimators at N = {fit['segments']}, h omega_max = {fit['h_omega_max']:g}: rollout fit "
+                             f"{fit['growth_per_period']:.5f} +- {fit['standard_error']:.1e} per period "
+                             f"({fit['periods_fitted']} periods) vs linearised {fit['linearized_growth_per_period']:.5f}")
             else:
                 lines.append(f"- rollout estimator failed: {fit.get('error')}")
             study = point["timestep_study"]
-            order = f", observed order {study['observed_order']:.2f}" if study["observed_order"] is not None else ""
-            lines.append(f"- time step (N = {study['segments']}, h omega_max 1.5 / 0.75 / 0.375): " + " / ".join(
-                f"{v:.7f}" for v in study["max_multiplier"]) + f"{order}")
+            limit = ("" if study["extrapolated"] is None else f", observed order {study['observed_order']:.2f}, "
+                     f"extrapolated {study['extrapolated']:.7f} ({study['extrapolated_vs_continuous']:+.1e} relative "
+                     "from the continuous map)")
+            lines.append(f"- MuJoCo time-stepped map (N = {study['segments']}, h omega_max "
+                         + " / ".join(f"{h:g}" for h in study["h_omega_max"]) + "): "
+                         + " / ".join(f"{v:.7f}" for v in study["max_multiplier"])
+                         + f"{limit}; continuous-time map {study['continuous']:.7f}")
             lines.append("- modes (like-with-like): " + ", ".join(f"{k}: {v:.5f}" for k, v in point["mode_convergence"].items()))
             if point["growth_relative_error"] is not None:
                 lines.append(f"- growth per period, chain vs like-with-like: {100 * point['growth_relative_error']:+.2f} %")
             if "agrees" in point:
-                lines.append(f"- tolerance {100 * report['tolerance']:.1f} % on max|mu| and {100 * GROWTH_TOLERANCE:.0f} % on the "
+                lines.append(f"- tolerance {100 * report['tolerance']:.1f} % on max|mu| and {100 * report['growth_tolerance']:.0f} % on the "
                              f"growth: {'agrees' if point['agrees'] else 'DISAGREES'}")
         if "grid" in report:
             grid = report["grid"]

@@ -1,0 +1,231 @@
+"""Term-by-term attribution of chain-modal differences (SPEC 2.4, issue 4).
+
+Both models are put in the same frame-rate form (modal.frame_form): the chain's matrices
+are identified from MuJoCo (mjcf.continuous), Eq. (36)'s are mapped onto the same terms.
+Each row of the attribution switches one inertial term off on *both* sides and integrates
+both with the same Magnus method; the chain is run at several N (continuous time, so
+there is no time-step error) and extrapolated with its observed order. A term whose
+removal closes the gap carries the difference; the terms with no time function at the
+point (e.g. everything but w_y^2 at Theta = 0) are skipped.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from flapwing.mjcf.calibration import build_chain
+from flapwing.mjcf.continuous import identify
+from flapwing.modal.floquet import FlightCondition
+from flapwing.modal.frame_form import (PAIRS, TERM_LABELS, FrameRateSystem, drive_states, frame_rates, magnus_monodromy,
+                                       modal_frame_system)
+from flapwing.modal.modes import bending_modes, torsion_modes
+
+from .cases import ValidationCase
+from .extrapolation import observed_order, richardson
+
+DEFAULT_SEGMENTS = (20, 40, 80)
+MAGNUS_STEPS = 128   # measured Magnus error at N = 40, feathering: 3e-5 relative
+SHARED_TERMS = ("Q_xx", "Q_yy", "Q_zz", "Q_xy", "L_z")   # the terms both models carry (the chain's others vanish)
+
+
+def active_terms(condition: FlightCondition, kinematics) -> tuple[str, ...]:
+    """The shared terms whose time function is not identically zero at this point."""
+    samples = [frame_rates(drive) for drive in drive_states(condition, kinematics, np.linspace(0.0, 2.0 * math.pi, 64))]
+    velocity = np.array([w for w, _ in samples])
+    acceleration = np.array([a for _, a in samples])
+    functions = {"Q_xx": velocity[:, 0] ** 2, "Q_yy": velocity[:, 1] ** 2, "Q_zz": velocity[:, 2] ** 2,
+                 "Q_xy": velocity[:, 0] * velocity[:, 1], "L_z": acceleration[:, 2]}
+    return tuple(term for term in SHARED_TERMS if np.abs(functions[term]).max() > 1e-12)
+
+
+def _max_multiplier(system: FrameRateSystem, condition: FlightCondition, kinematics) -> float:
+    return float(np.max(np.abs(np.linalg.eigvals(magnus_monodromy(system, condition, kinematics, MAGNUS_STEPS)))))
+
+
+@dataclass
+class AttributionRow:
+    switched_off: str                 # "none" or a TERM_LABELS key
+    chain: dict                       # N -> max|mu|
+    chain_limit: float | None
+    chain_order: float | None
+    modal: dict                       # variant -> max|mu|
+
+    def gap(self, variant: str) -> float | None:
+        """Relative difference chain limit / modal variant - 1."""
+        return None if self.chain_limit is None else self.chain_limit / self.modal[variant] - 1.0
+
+
+@dataclass
+class Attribution:
+    case: str
+    condition: dict
+    segments: tuple
+    hinge_order: str
+    rows: list
+    seconds: float
+    notes: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {**asdict(self), "rows": [{**asdict(row), "gaps": {v: row.gap(v) for v in row.modal}} for row in self.rows]}
+
+
+def attribute(case: ValidationCase, point=None, segments=DEFAULT_SEGMENTS, hinge_order: str = "bend-twist",
+              progress=None) -> Attribution:
+    """The attribution table of one case at one point (default: its first point)."""
+    started = time.perf_counter()
+    stroke, ratio = point or case.points[0]
+    condition = FlightCondition(stroke, ratio, case.feather_stroke_deg)
+    kinematics = case.chain_wing.kinematics
+    terms = active_terms(condition, kinematics)
+    variants = ("none", *terms)
+    modal_systems = {label: modal_frame_system(wing, ratio) for label, wing in case.modal_variants.items()}
+    chain_values = {variant: {} for variant in variants}
+    for count in segments:
+        system = identify(build_chain(case.chain_wing, count, ratio, hinge_order))
+        for variant in variants:
+            switched = system if variant == "none" else system.without(variant)
+            chain_values[variant][count] = _max_multiplier(switched, condition, kinematics)
+            if progress:
+                progress(f"N = {count}, {variant} off")
+    rows = []
+    for variant in variants:
+        values = [chain_values[variant][n] for n in segments]
+        limit, order, observed = richardson(values, 1.0)
+        limit, order = (limit, order) if observed else (None, observed_order(values))
+        modal = {label: _max_multiplier(system if variant == "none" else system.without(variant), condition, kinematics)
+                 for label, system in modal_systems.items()}
+        rows.append(AttributionRow(variant, chain_values[variant], limit, order, modal))
+    return Attribution(case.name, asdict(condition), tuple(segments), hinge_order, rows, time.perf_counter() - started)
+
+
+def projection_matrix(layout, wing) -> np.ndarray:
+    """Chain hinge angles of the wing's assumed modes: q_chain = T (q_gamma, q_w).
+
+    Each body takes the slope w' and twist gamma of the modes at its spanwise midpoint; a
+    hinge angle is the difference between its body and the one inboard (the root piece is
+    clamped). The Ritz projection T^T A T of a chain matrix A is then comparable entry by
+    entry with the modal one, up to O(D) sampling error.
+    """
+    starts = layout.spring_stations()
+    middles = starts + 0.5 * layout.body_lengths()
+    count, n_g = layout.segments, wing.torsion_modes
+
+    def hinge_angles(body_angles):
+        return np.diff(np.concatenate([np.zeros((body_angles.shape[0], 1)), body_angles], axis=1), axis=1).T
+
+    projection = np.zeros((2 * count, wing.mode_count))
+    projection[:count, n_g:] = hinge_angles(bending_modes(wing.bending_modes, middles, 1))
+    projection[count:, :n_g] = hinge_angles(torsion_modes(n_g, middles))
+    return projection
+
+
+def projected_differences(chain_wing, modal_wings: dict, ratio: float, segments: int = 80) -> dict:
+    """|| T^T A_chain T - A_modal || / || A_modal || per term and block, for each modal wing.
+
+    The modal wings must share their mode counts (they set T). Norms are Frobenius norms of
+    the gamma-gamma, gamma-w and w-w blocks; a block that is zero in the modal model is
+    measured against the whole modal matrix.
+    """
+    chain = build_chain(chain_wing, segments, ratio)
+    system = identify(chain)
+    first = next(iter(modal_wings.values()))
+    projection = projection_matrix(chain.layout, first)
+    n_g = first.torsion_modes
+    blocks = {"gamma-gamma": (slice(None, n_g), slice(None, n_g)), "gamma-w": (slice(None, n_g), slice(n_g, None)),
+              "w-w": (slice(n_g, None), slice(n_g, None))}
+
+    def named(frame: FrameRateSystem) -> dict:
+        terms = {"mass": frame.mass, "K_e": frame.elastic_stiffness}
+        terms.update({term: frame.centrifugal[PAIRS.index(tuple("xyz".index(a) for a in term[2:]))]
+                      for term in SHARED_TERMS if term.startswith("Q_")})
+        terms["L_z"] = frame.euler[2]
+        return terms
+
+    chain_terms = {name: projection.T @ matrix @ projection for name, matrix in named(system).items()}
+    report = {}
+    for label, wing in modal_wings.items():
+        modal_terms = named(modal_frame_system(wing, ratio))
+        report[label] = {}
+        for name, modal in modal_terms.items():
+            whole = np.linalg.norm(modal)
+            report[label][name] = {
+                block: float(np.linalg.norm(chain_terms[name][rows, cols] - modal[rows, cols])
+                             / (np.linalg.norm(modal[rows, cols]) if np.linalg.norm(modal[rows, cols]) > 1e-9 * whole
+                                else whole))
+                for block, (rows, cols) in blocks.items()}
+    return {"segments": segments, "modes": f"{first.bending_modes}+{first.torsion_modes}", "differences": report}
+
+
+def projection_markdown(projected: dict) -> str:
+    lines = [f"Ritz projection of the chain (N = {projected['segments']}) onto {projected['modes']} assumed modes: "
+             "relative difference per term and block (chain projected vs modal).", ""]
+    for label, terms in projected["differences"].items():
+        lines += [f"**{label}**", "", "| term | gamma-gamma | gamma-w | w-w |", "|---|---|---|---|"]
+        lines += [f"| {name} | " + " | ".join(f"{100 * value:.1f} %" for value in blocks.values()) + " |"
+                  for name, blocks in terms.items()]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def markdown(attribution: Attribution) -> str:
+    condition = attribution.condition
+    variants = list(attribution.rows[0].modal)
+    lines = [f"### {attribution.case}: Phi = {condition['flap_stroke_deg']:g} deg, s = "
+             f"{condition['cantilever_frequency_ratio']:g}, Theta = {condition['feather_stroke_deg']:g} deg "
+             f"(chain {attribution.hinge_order}, continuous time, Magnus {MAGNUS_STEPS} steps)", "",
+             "max|mu| with one inertial term switched off on both sides; the chain extrapolated with its observed "
+             "order in N. Gap = chain limit / modal - 1.", "",
+             "| term off | " + " | ".join(f"chain N = {n}" for n in attribution.segments) + " | chain limit (order) | "
+             + " | ".join(f"{v} (gap)" for v in variants) + " |",
+             "|---|" + "---|" * (len(attribution.segments) + 1 + len(variants))]
+    for row in attribution.rows:
+        label = "none" if row.switched_off == "none" else f"{row.switched_off}: {TERM_LABELS[row.switched_off]}"
+        limit = "not asymptotic" if row.chain_limit is None else f"{row.chain_limit:.5f} ({row.chain_order:.2f})"
+        gaps = [f"{row.modal[v]:.5f} ({'n/a' if row.gap(v) is None else f'{100 * row.gap(v):+.2f} %'})" for v in variants]
+        lines.append(f"| {label} | " + " | ".join(f"{row.chain[n]:.5f}" for n in attribution.segments)
+                     + f" | {limit} | " + " | ".join(gaps) + " |")
+    lines += ["", f"({attribution.seconds:.0f} s)"]
+    return "\n".join(lines)
+
+
+def run_attribution(case_names, segments, projection_segments: int, hinge_order: str, out, progress=None) -> str:
+    """The attribution report (Markdown, JSON beside it) for the named cases."""
+    from pathlib import Path
+
+    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.results import write_json_atomic, write_text_atomic
+
+    from .cases import named_cases
+
+    cases = named_cases()
+    unknown = [name for name in case_names if name not in cases]
+    if unknown:
+        raise ParameterError("--case", unknown[0], f"unknown case; choose from {', '.join(cases)}")
+    sections, records = [], []
+    for name in case_names:
+        case = cases[name]
+        attribution = attribute(case, segments=segments, hinge_order=hinge_order, progress=progress)
+        projected = projected_differences(case.chain_wing, projection_wings(case), case.points[0][1], projection_segments)
+        sections += [markdown(attribution), "", projection_markdown(projected)]
+        records.append({**attribution.to_dict(), "projection": projected})
+    text = "\n".join(sections)
+    out = Path(out)
+    write_text_atomic(out, text)
+    write_json_atomic(out.with_suffix(".json"), {"cases": records})
+    return text
+
+
+PROJECTION_MODES = (3, 2)   # few modes: the Ritz sampling error grows with the mode number
+
+
+def projection_wings(case: ValidationCase) -> dict:
+    """The case's like-with-like wing with the paper's and the section-rigid lag kinematics, 3+2 modes."""
+    from dataclasses import replace
+
+    wing = case.modal_variants[case.like_with_like].with_modes(*PROJECTION_MODES)
+    return {"paper lag kinematics (v = 0)": replace(wing, lag_kinematics="paper"),
+            "section-rigid lag kinematics": replace(wing, lag_kinematics="section")}

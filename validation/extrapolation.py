@@ -1,0 +1,29 @@
+"""Richardson extrapolation in N with the observed order (chain convergence, SPEC 3.2)."""
+
+from __future__ import annotations
+
+import math
+
+ORDER_RANGE = (0.3, 4.0)   # an observed order outside this is not taken as asymptotic
+
+
+def observed_order(values) -> float | None:
+    """log2 of the ratio of successive differences of the last three values (N doubling)."""
+    if len(values) < 3:
+        return None
+    first, second = values[-3] - values[-2], values[-2] - values[-1]
+    if first == 0.0 or second == 0.0 or first * second < 0.0:
+        return None   # not monotone: no order
+    return math.log2(first / second)
+
+
+def richardson(values, fallback_order: float) -> tuple[float, float, bool]:
+    """(limit, order used, order was observed) from values at N doubling each time.
+
+    The observed order is used when it lies in ORDER_RANGE; otherwise (two values, or
+    values not yet asymptotic) the case's measured order ``fallback_order`` is.
+    """
+    order = observed_order(values)
+    observed = order is not None and ORDER_RANGE[0] <= order <= ORDER_RANGE[1]
+    used = order if observed else fallback_order
+    return values[-1] + (values[-1] - values[-2]) / (2.0**used - 1.0), used, observed
