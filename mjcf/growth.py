@@ -23,9 +23,11 @@ class SimulationDiverged(RuntimeError):
 
 
 def _datas(model, threads: int | None = None):
+    """One MjData per mujoco.rollout thread: all cores, or FLAPWING_ROLLOUT_THREADS (sweep workers set 1)."""
     import os
 
-    return [mujoco.MjData(model) for _ in range(threads or os.cpu_count() or 1)]
+    threads = threads or int(os.environ.get("FLAPWING_ROLLOUT_THREADS", 0)) or os.cpu_count() or 1
+    return [mujoco.MjData(model) for _ in range(threads)]
 
 
 def run_rollouts(motion: PrescribedMotion, initial_states: np.ndarray, periods: int, homogenised: bool = True,
@@ -151,58 +153,70 @@ def first_torsion_shape(chain: ChainModel, amplitude: float) -> np.ndarray:
     return shape
 
 
-def fit_growth(stroboscopic_norms: np.ndarray, skip: int) -> tuple[float, float]:
-    """Least-squares slope of ln(norm) per period after ``skip`` periods, and its standard error."""
-    periods = np.arange(stroboscopic_norms.size)[skip:]
-    logs = np.log(stroboscopic_norms[skip:])
-    design = np.column_stack([np.ones_like(periods, dtype=float), periods])
-    coefficients, residual, *_ = np.linalg.lstsq(design, logs, rcond=None)
-    dof = max(periods.size - 2, 1)
-    variance = float(residual[0]) / dof if residual.size else 0.0
-    slope_error = math.sqrt(variance / float(((periods - periods.mean()) ** 2).sum()))
-    return float(coefficients[1]), slope_error
+def _energy_factor(chain: ChainModel) -> np.ndarray:
+    """L with L L^T = blockdiag(K, M) of the elastic state (q, v): the energy norm."""
+    import scipy.linalg
+
+    elastic = chain.elastic_dofs
+    stiffness = chain.model.jnt_stiffness[chain.model.dof_jntid[elastic]]
+    mass = mass_matrix(chain.model)[np.ix_(elastic, elastic)]
+    return scipy.linalg.block_diag(np.diag(np.sqrt(stiffness)), np.linalg.cholesky(mass))
 
 
-def rollout_growth(motion: PrescribedMotion, periods: int = 24, amplitude: float = 1e-7, skip: int | None = None,
-                   max_growth: float = 1e5, stage: int = 3) -> MujocoFloquet:
-    """Growth per period fitted to stroboscopic samples of homogenised rollouts.
+def _start_directions(chain: ChainModel, count: int) -> np.ndarray:
+    """First bending and torsion shapes, then fixed pseudo-random elastic states (columns)."""
+    size = 2 * chain.elastic_dofs.size
+    directions = np.random.default_rng(20261213).standard_normal((size, count))
+    directions[:, 0] = np.concatenate([first_bending_shape(chain, 1.0), np.zeros(size // 2)])
+    if count > 1:
+        directions[:, 1] = np.concatenate([first_torsion_shape(chain, 1.0), np.zeros(size // 2)])
+    return directions
 
-    Two runs in one batch, from a first-bending-mode tip deflection and a first-torsion-mode
-    tip twist of size ``amplitude``; the norm is sqrt(q^T K q + v^T M v) of the elastic state,
-    sampled once per flap period. The runs advance ``stage`` periods at a time and stop once
-    the norm has grown by ``max_growth`` (1e-7 x 1e5 stays far inside the linear range), so a
-    strongly unstable point is fitted before it leaves the linear regime. The fit uses the
-    second half of the samples, once the dominant Floquet mode has outgrown the neutral ones
-    (bending-lag, N = 10: 24 periods give 0.332186 +- 1.2e-6 against the linearised 0.332176;
-    12 periods with a third skipped were biased by +5e-3). The larger fitted slope is
-    reported with its standard error.
+
+def rollout_growth(motion: PrescribedMotion, periods: int = 24, amplitude: float = 1e-7, directions: int = 4,
+                   tolerance: float = 1e-7) -> MujocoFloquet:
+    """Dominant multipliers from batched one-period rollouts with restarts (subspace iteration).
+
+    ``directions`` small perturbations (the first bending and torsion shapes, then fixed
+    pseudo-random elastic states) run through one flap period together (mujoco.rollout);
+    their stroboscopic end states are orthonormalised in the energy norm
+    sqrt(q^T K q + v^T M v), scaled back to ``amplitude`` and run again. After k periods they
+    span Q^k of the start, so the Rayleigh-Ritz values of the projected map converge to the
+    largest multipliers at the rate |mu_(p+1) / mu_i|^k, whatever the gap between the first
+    two (a single-run slope fit of the norm is biased when they are close: feathering,
+    N = 10, has 5.84 and 4.35, and such a fit missed by 1 % with a 3e-4 standard error).
+    Every run stays at ``amplitude``, far inside the linear range, so no growth limit is
+    needed. Stops when max|mu| changes by less than ``tolerance`` (relative) in one period,
+    or after ``periods``. The uncertainty reported on the growth is the larger of that last
+    change and the relative residual ||Q y - mu y|| / |mu| of the dominant Ritz pair (energy
+    norm): tiny once an unstable mode dominates, large where the spectrum is neutral (a
+    stable point, where Rayleigh-Ritz values sit inside the unit circle and do not converge).
+    It does not include the finite-amplitude bias, O(amplitude x max|mu|) ~ 1e-6 relative
+    (feathering, N = 20: 5e-6 on the growth against the finite-difference monodromy).
     """
     chain = motion.chain
     elastic = chain.elastic_dofs
-    initial_q = np.array([first_bending_shape(chain, amplitude), first_torsion_shape(chain, amplitude)])
-    current = np.array([motion.initial_state(q) for q in initial_q])
     qpos_slice, qvel_slice = state_slices(chain.model)
-    stiffness = chain.model.jnt_stiffness[chain.model.dof_jntid[elastic]]
-    mass = mass_matrix(chain.model)[np.ix_(elastic, elastic)]
-    norms = [np.sqrt(np.einsum("bi,i,bi->b", initial_q, stiffness, initial_q))]
-    done = 0
-    while done < periods and np.max(norms[-1] / norms[0]) < max_growth:
-        samples = run_rollouts(motion, current, min(stage, periods - done))
-        current = samples[:, -1]
-        positions = samples[:, :, qpos_slice][:, :, elastic]
-        velocities = samples[:, :, qvel_slice][:, :, elastic]
-        energy = (np.einsum("bki,i,bki->bk", positions, stiffness, positions)
-                  + np.einsum("bki,ij,bkj->bk", velocities, mass, velocities))
-        norms += list(np.sqrt(energy).T)
-        done += samples.shape[1]
-    norms = np.array(norms).T
-    usable = int(np.max(np.flatnonzero(np.all(norms <= max_growth * norms[:, :1], axis=0)))) + 1
-    norms = norms[:, :usable]
-    skip = min(usable // 2, max(usable - 3, 0)) if skip is None else skip
-    fits = [fit_growth(run, skip) for run in norms]
-    best = int(np.argmax([slope for slope, _ in fits]))
-    slope, error = fits[best]
-    return MujocoFloquet(np.array([math.exp(max(slope, 0.0))]), "rollout", chain.layout.segments, motion.timestep,
-                         {"growth_per_period": slope, "growth_standard_error": error, "norms": norms,
-                          "dominant_start": ("bending", "torsion")[best], "periods_fitted": usable - 1,
-                          "amplitude": amplitude})
+    factor = _energy_factor(chain)
+    basis, _ = np.linalg.qr(factor.T @ _start_directions(chain, directions))   # energy-orthonormal, as L^T e
+    history = []
+    for _ in range(periods):
+        start = np.linalg.solve(factor.T, basis) * amplitude
+        half = elastic.size
+        states = np.array([motion.initial_state(column[:half], column[half:]) for column in start.T])
+        final = run_rollouts(motion, states, periods=1)[:, -1]
+        images = factor.T @ np.concatenate([final[:, qpos_slice][:, elastic], final[:, qvel_slice][:, elastic]], axis=1).T
+        projected = basis.T @ images / amplitude
+        ritz, vectors = np.linalg.eig(projected)
+        dominant = int(np.argmax(np.abs(ritz)))
+        history.append(float(abs(ritz[dominant])))
+        residual = np.linalg.norm(images / amplitude @ vectors[:, dominant] - ritz[dominant] * (basis @ vectors[:, dominant]))
+        basis, _ = np.linalg.qr(images)
+        if len(history) > 2 and abs(history[-1] / history[-2] - 1.0) < tolerance:
+            break
+    change = abs(history[-1] / history[-2] - 1.0) if len(history) > 1 else float("inf")
+    relative_residual = residual / (history[-1] * np.linalg.norm(vectors[:, dominant]))
+    return MujocoFloquet(ritz[np.argsort(-np.abs(ritz))], "rollout", chain.layout.segments, motion.timestep,
+                         {"growth_per_period": math.log(history[-1]), "growth_uncertainty": max(change, relative_residual),
+                          "ritz_residual": relative_residual, "periods_run": len(history), "directions": directions,
+                          "amplitude": amplitude, "max_multiplier_history": np.array(history)})

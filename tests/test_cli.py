@@ -108,3 +108,20 @@ def test_mujoco_continuous_and_attribute_and_chain_study(tmp_path):
     assert "Ritz projection" in (tmp_path / "a.md").read_text()
     study = run("chain-study", "--segments", "4,8,16", "--out", str(tmp_path / "c.md")).stdout
     assert "bend-twist" in study and "twist-bend" in study and (tmp_path / "c.md").exists()
+
+
+@pytest.mark.parametrize("method", ["linearized", "rollout"])
+def test_mujoco_json_has_the_promised_fields(method, tmp_path):
+    # issue 3: max_multiplier, growth_per_period, stable, segments, timestep, method, the inputs
+    record = json.loads(run("mujoco", "--phi", "180", "--ratio", "0.873", "--segments", "6", "--method", method,
+                            "--json").stdout)
+    for key in ("max_multiplier", "growth_per_period", "stable", "segments", "timestep", "method", "inputs"):
+        assert key in record, key
+    assert record["method"] == method and record["segments"] == 6 and record["timestep"] > 0
+    assert record["inputs"]["flap_stroke_deg"] == 180.0 and record["stable"] is False   # bending-lag tongue
+    mjcf = tmp_path / "wing.xml"
+    run("mjcf", "--segments", "6", "--ratio", "0.873", "--out", str(mjcf))
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(mjcf))   # stock MuJoCo loads the written model
+    assert model.nv == 2 + 2 * 6 and model.site("tip") is not None

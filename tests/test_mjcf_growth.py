@@ -58,17 +58,35 @@ def test_homogenisation_stays_exact_with_joint_damping():
 @pytest.mark.parametrize("condition, unstable", [(CASE_POINT, True), (FlightCondition(120.0, 2.3, 0.0), False)],
                          ids=["unstable", "stable"])
 def test_both_estimators_agree(condition, unstable):
-    # linearised monodromy (all multipliers) vs the stroboscopic fit of rollouts. The fit's own
-    # standard error is small here (< 1e-3); agreement within 3 standard errors + 2e-3 per period.
+    # linearised monodromy (all multipliers) vs restarted rollouts (subspace iteration). Unstable:
+    # the dominant Ritz pair converges, its uncertainty is ~1e-5 and covers the difference (1e-6
+    # measured; the finite differences themselves carry ~1e-7). Stable: the spectrum is neutral,
+    # the Ritz value stays inside the unit circle and the reported uncertainty says it is loose.
     motion = _motion(BENDING_LAG, condition)
     linear = linearized_monodromy(motion)
-    fitted = rollout_growth(motion, periods=12)
+    fitted = rollout_growth(motion)
     assert (linear.max_multiplier > 1 + 1e-5) == unstable
-    sigma, error = fitted.extra["growth_per_period"], fitted.extra["growth_standard_error"]
-    assert abs(sigma - math.log(linear.max_multiplier)) < 3 * error + 2e-3
+    sigma, error = fitted.extra["growth_per_period"], fitted.extra["growth_uncertainty"]
+    assert abs(sigma - math.log(linear.max_multiplier)) < error + 1e-6
+    if unstable:
+        assert error < 1e-3
+    else:
+        assert sigma < 1e-5 and error > 1e-3
     # undamped: the multipliers come in (mu, 1/conj mu) pairs up to finite-difference error
     mu = linear.multipliers
     assert np.prod(np.abs(mu)) == pytest.approx(1.0, abs=1e-4)
+
+
+def test_rollout_estimator_separates_close_multipliers():
+    # feathering, N = 10: the two largest multipliers are 5.84 and 4.35 (ratio 0.75 per period),
+    # where a single-run slope fit of the norm was biased by 1 %. Subspace iteration recovers
+    # both: the dominant within 1e-5 of the linearised map, the second within 1e-4.
+    motion = _motion(baseline(), FlightCondition(150.0, 0.85, 120.0), segments=10)
+    linear = np.sort(np.abs(linearized_monodromy(motion, scheme="forward").multipliers))[::-1]
+    rollout = rollout_growth(motion)
+    assert rollout.extra["growth_per_period"] == pytest.approx(math.log(linear[0]), rel=1e-5)
+    assert abs(rollout.multipliers[1]) == pytest.approx(linear[1], rel=1e-4)
+    assert rollout.extra["growth_uncertainty"] < 1e-5
 
 
 def test_mujoco_results_save_themselves(tmp_path):

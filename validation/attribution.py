@@ -184,7 +184,10 @@ def markdown(attribution: Attribution) -> str:
              "|---|" + "---|" * (len(attribution.segments) + 1 + len(variants))]
     for row in attribution.rows:
         label = "none" if row.switched_off == "none" else f"{row.switched_off}: {TERM_LABELS[row.switched_off]}"
-        limit = "not asymptotic" if row.chain_limit is None else f"{row.chain_limit:.5f} ({row.chain_order:.2f})"
+        if row.chain_limit is None:
+            limit = "not asymptotic"
+        else:
+            limit = f"{row.chain_limit:.5f} ({'converged' if row.chain_order is None else f'{row.chain_order:.2f}'})"
         gaps = [f"{row.modal[v]:.5f} ({'n/a' if row.gap(v) is None else f'{100 * row.gap(v):+.2f} %'})" for v in variants]
         lines.append(f"| {label} | " + " | ".join(f"{row.chain[n]:.5f}" for n in attribution.segments)
                      + f" | {limit} | " + " | ".join(gaps) + " |")

@@ -42,7 +42,8 @@ def study(segments=(10, 20, 40, 80)) -> str:
             values = chain_values(overrides, order, segments)
             limit, used, observed = richardson(values, 1.0)
             measured = observed_order(values)
-            tail = (f" | {used:.2f} | {limit:.5f} | {100 * (limit / modal - 1):+.2f} % |" if observed else
+            order_text = "converged" if used is None else f"{used:.2f}"
+            tail = (f" | {order_text} | {limit:.5f} | {100 * (limit / modal - 1):+.2f} % |" if observed else
                     f" | {'non-monotone' if measured is None else f'{measured:.2f}'} | – | – |")
             lines.append(f"| {order} | " + " | ".join(f"{v:.5f}" for v in values) + tail)
         lines.append("")

@@ -358,7 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="linearized: finite-difference monodromy of MuJoCo's time-stepped map; rollout: fitted "
                         "growth of perturbed rollouts; continuous: h -> 0 limit, mj_inverse derivatives + Magnus")
     p.add_argument("--magnus-steps", type=int, default=128, help="Magnus steps per period (method continuous)")
-    p.add_argument("--periods", type=int, default=24, help="flap periods of the rollout fit")
+    p.add_argument("--periods", type=int, default=24, help="most flap periods of the rollout estimator")
     p.add_argument("--hinge-order", choices=("bend-twist", "twist-bend"), default="bend-twist")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=command_mujoco)

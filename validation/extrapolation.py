@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 ORDER_RANGE = (0.3, 4.0)   # an observed order outside this is not taken as asymptotic
+CONVERGED = 1e-9           # relative change of the last step below which N is converged: no order to observe
 
 
 def observed_order(values) -> float | None:
@@ -17,12 +18,15 @@ def observed_order(values) -> float | None:
     return math.log2(first / second)
 
 
-def richardson(values, fallback_order: float) -> tuple[float, float, bool]:
+def richardson(values, fallback_order: float) -> tuple[float, float | None, bool]:
     """(limit, order used, order was observed) from values at N doubling each time.
 
     The observed order is used when it lies in ORDER_RANGE; otherwise (two values, or
-    values not yet asymptotic) the case's measured order ``fallback_order`` is.
+    values not yet asymptotic) the case's measured order ``fallback_order`` is. Values
+    already converged to CONVERGED give (last value, None, True).
     """
+    if abs(values[-1] - values[-2]) <= CONVERGED * abs(values[-1]):
+        return values[-1], None, True
     order = observed_order(values)
     observed = order is not None and ORDER_RANGE[0] <= order <= ORDER_RANGE[1]
     used = order if observed else fallback_order

@@ -88,7 +88,7 @@ def record(path, wing: WingDefinition, condition: FlightCondition, segments: int
     tip_w = np.array([f[3] for f in frames])
     tip_g = np.array([f[4] for f in frames])
     scale = max(1.0, DISPLAY_TIP / max(np.abs(tip_w).max(), 1e-12))
-    # the envelope uses the 24-period energy-norm fit of the same homogenised problem
+    # the envelope grows at the rollout estimator's rate for the same homogenised problem
     sigma = float("nan") if forced else rollout_growth(motion, periods=max(24, periods)).extra["growth_per_period"]
     modal = tip_response(modal_wing or wing, condition, "bending", amplitude, periods) if not forced else None
     _write(path, condition, chain, frames, scale, tau, tip_w, tip_g, sigma, amplitude, modal, forced)

@@ -79,10 +79,23 @@ def run_sweep(items: Iterable[WorkItem], store: ResultStore, scheduler: str | No
     return {item.key: done[item.key] for item in items}
 
 
+def _single_threaded_worker():
+    """One BLAS thread and one MuJoCo rollout thread per worker process.
+
+    With the defaults each of 2 workers ran 2 OpenBLAS threads on 2 cores (numpy and scipy
+    each bundle one OpenBLAS) and the demo's sweep took 108 s instead of 15 s: oversubscribed
+    OpenBLAS threads spin. Dask's nanny limits the BLAS threads of its workers itself.
+    """
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
+    os.environ["FLAPWING_ROLLOUT_THREADS"] = "1"
+
+
 def _run_local(todo, workers, retries):
     if not todo:
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, initializer=_single_threaded_worker) as pool:
         futures = [pool.submit(_call, item, retries) for item in todo]
         for future in as_completed(futures):
             yield future.result()

@@ -56,13 +56,13 @@ def chain_multiplier(wing, flap_stroke_deg: float, ratio: float, feather_stroke_
 
 
 def rollout_fit(wing, flap_stroke_deg: float, ratio: float, feather_stroke_deg: float, segments: int, zeta: float) -> dict:
-    """The second MuJoCo estimator: fitted growth per period of homogenised rollouts, with its error."""
+    """The second MuJoCo estimator: growth per period from restarted rollouts (subspace iteration), with its uncertainty."""
     beta = damping_ratio_to_beta(zeta, ratio) if zeta else 0.0
     chain = build_chain(wing, segments, ratio, joint_damping_ratio=beta)
     motion = PrescribedMotion(chain, FlightCondition(flap_stroke_deg, ratio, feather_stroke_deg), wing.kinematics)
     fit = rollout_growth(motion)
-    return {"growth_per_period": fit.extra["growth_per_period"], "standard_error": fit.extra["growth_standard_error"],
-            "periods_fitted": fit.extra["periods_fitted"]}
+    return {"growth_per_period": fit.extra["growth_per_period"], "uncertainty": fit.extra["growth_uncertainty"],
+            "periods_run": fit.extra["periods_run"]}
 
 
 def _with_case_damping(wing, case: ValidationCase, ratio: float):
@@ -104,7 +104,7 @@ def work_items(cases, segments) -> list[WorkItem]:
             items[key] = WorkItem(key, chain_multiplier, (case.chain_wing, stroke, ratio, case.feather_stroke_deg, count,
                                                           case.zeta, order, step))
         for stroke, ratio in case.points:  # the rollout estimator against MuJoCo's linearised map, same N and h
-            key = _key(case, stroke, ratio, segments[0]) + "/rollout"
+            key = _key(case, stroke, ratio, segments[0]) + "/rollout-subspace"
             items[key] = WorkItem(key, rollout_fit, (case.chain_wing, stroke, ratio, case.feather_stroke_deg,
                                                      segments[0], case.zeta))
     return list(items.values())
@@ -150,7 +150,7 @@ def _point_report(case: ValidationCase, results: dict, segments, stroke: float, 
                                                               for n in segments]))
                     for order_name in case.hinge_orders[1:]}
     timestep = _timestep_study(case, results, stroke, ratio, segments, chain[0])
-    fit = results[_key(case, stroke, ratio, segments[0]) + "/rollout"]
+    fit = results[_key(case, stroke, ratio, segments[0]) + "/rollout-subspace"]
     fit = fit.get("value", {"error": fit.get("error")})
     entry = {"flap_stroke_deg": stroke, "ratio": ratio, "feather_stroke_deg": case.feather_stroke_deg,
              "modal": modal, "chain": dict(zip(map(str, segments), chain)), "chain_extrapolated": extrapolated,
@@ -180,7 +180,8 @@ def case_report(case: ValidationCase, results: dict, segments) -> dict:
 
 def grid_report(case: ValidationCase, results: dict) -> dict:
     modal_wing = case.modal_variants[case.like_with_like]
-    diagram = compute_diagram(modal_wing, case.feather_stroke_deg, np.linspace(0, 180, 181), np.linspace(0, 4, 201))
+    # 2 deg x 0.04 cells: the overlay and the one-cell boundary band (181 x 201 took 42 s at 6 + 4 modes)
+    diagram = compute_diagram(modal_wing, case.feather_stroke_deg, np.linspace(0, 180, 91), np.linspace(0, 4, 101))
     as_int = diagram.unstable.astype(np.int8)
     near = maximum_filter(as_int, size=3) != minimum_filter(as_int, size=3)
     rows, confusion = [], {"far": {}, "near": {}}
@@ -279,18 +280,21 @@ def _markdown(summary: dict) -> str:
             lines += [f"| {label} | {value:.5f} | {100 * point['relative_difference'][label]:+.2f} % |"
                       for label, value in point["modal"].items()]
             lines += [f"| MuJoCo chain N = {n} | {v:.5f} | |" for n, v in point["chain"].items()]
-            how = "observed" if point["order_observed"] else "case's measured"
-            lines += [f"| MuJoCo chain, extrapolated ({how} order {point['extrapolation_order']:.2f}) | "
-                      f"{point['chain_extrapolated']:.5f} | |", ""]
+            if point["extrapolation_order"] is None:
+                how = "converged in N to 1e-9"
+            else:
+                how = f"{'observed' if point['order_observed'] else 'measured'} order {point['extrapolation_order']:.2f}"
+            lines += [f"| MuJoCo chain, extrapolated ({how}) | {point['chain_extrapolated']:.5f} | |", ""]
             for order, values in point["chain_other_hinge_orders"].items():
                 limit, used, observed = richardson(list(values.values()), 1.0)
-                tail = f"; extrapolated (order {used:.2f}) {limit:.5f}" if observed else "; not monotone in N"
+                order_text = "converged" if used is None else f"order {used:.2f}"
+                tail = f"; extrapolated ({order_text}) {limit:.5f}" if observed else "; not monotone in N"
                 lines.append(f"- chain with {order} hinges: " + ", ".join(f"N = {n}: {v:.5f}" for n, v in values.items()) + tail)
             fit = point["rollout_estimator"]
             if "growth_per_period" in fit:
-                lines.append(f"- MuJoCo estimators at N = {fit['segments']}, h omega_max = {fit['h_omega_max']:g}: rollout fit "
-                             f"{fit['growth_per_period']:.5f} +- {fit['standard_error']:.1e} per period "
-                             f"({fit['periods_fitted']} periods) vs linearised {fit['linearized_growth_per_period']:.5f}")
+                lines.append(f"- MuJoCo estimators at N = {fit['segments']}, h omega_max = {fit['h_omega_max']:g}: rollouts "
+                             f"{fit['growth_per_period']:.6f} +- {fit['uncertainty']:.1e} per period "
+                             f"({fit['periods_run']} periods) vs linearised {fit['linearized_growth_per_period']:.6f}")
             else:
                 lines.append(f"- rollout estimator failed: {fit.get('error')}")
             study = point["timestep_study"]
@@ -318,10 +322,10 @@ def _markdown(summary: dict) -> str:
 
 
 def run_demo(out, quick: bool = False) -> dict:
-    """The baseline cross-check: three cases, report, figures and a recording."""
+    """The baseline cross-check: four cases (quick N ladder), report, figures and a recording."""
     from .recording import record
 
-    summary = run_validation(out, ["bending-lag", "uncoupled", "coupled"], quick=True)
+    summary = run_validation(out, ["bending-lag", "uncoupled", "coupled", "feathering"], quick=True)
     lag = named_cases()["bending-lag"]
     recording = record(Path(out) / "recording.rrd", lag.chain_wing, FlightCondition(*SPEC_POINT), segments=8 if quick else 10,
                        periods=4, modal_wing=lag.modal_variants["modal, 6 bending modes"])
