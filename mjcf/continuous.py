@@ -9,7 +9,7 @@ follows the stiffest element.
 
 The chain hangs from the feather frame, so K and C are exact polynomials in the frame's
 angular velocity and acceleration (modal.frame_form). Their fifteen matrices are
-identified once from central differences of mj_inverse at eleven drive states, after
+identified once from central differences of mj_inverse at ten drive states, after
 which K(t), C(t) cost a weighted sum each (test: equal to a direct linearisation at
 arbitrary t to 1e-8 of |K|). M is the elastic block of the mass matrix, which the drive
 angles do not change.
@@ -74,7 +74,7 @@ def continuous_model(chain: ChainModel) -> ChainModel:
 
 
 def identify(chain: ChainModel, delta: float = 1e-6) -> FrameRateSystem:
-    """The fifteen coefficient matrices from eleven linearisations at chosen drive states.
+    """The fifteen coefficient matrices from ten linearisations at chosen drive states.
 
     Each probe is a feather angle and rates chosen so that w and a isolate a term, e.g.
     theta = 0, phi* = 1 gives w = (0, 0, 1), a = 0, hence K = K_e + Q_zz, C = D + G_z.

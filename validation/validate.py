@@ -258,6 +258,12 @@ def _figures(out: Path, reports) -> list[str]:
     top = max(scatter.get_xlim()[1], scatter.get_ylim()[1])
     scatter.plot([0, top], [0, top], "k--", linewidth=0.8)
     scatter.set(xlabel="modal ln max|μ| (like with like)", ylabel="MuJoCo ln max|μ| (extrapolated; grid: N = 8)")
+    counts = sorted({int(n) for report in reports for point in report["points"] for n in point["chain"]})
+    if len(counts) > 1:   # guides: first and second order in N, from the top left
+        top_error = convergence.get_ylim()[1] / 2
+        for order, style in ((1, ":"), (2, "--")):
+            convergence.loglog(counts, [top_error * (counts[0] / n) ** order for n in counts], style, color="0.4",
+                               linewidth=0.8, label=f"order {order}")
     convergence.set(xlabel="segments N", ylabel="|max|μ|_chain / modal - 1|")
     scatter.legend(fontsize=6)
     convergence.legend(fontsize=6)
