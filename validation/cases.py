@@ -18,6 +18,10 @@ from flapwing.modal.errors import ParameterError
 from flapwing.modal.wing import WingDefinition, baseline
 
 SPEC_POINT = (180.0, 0.873)
+# (150, 1.3): the paper's model (as printed) is stable there, the chain and the section-rigid
+# beam have max|mu| = 5.0 (docs/lag_kinematics.md). (120, 0.8) is left out: both sides are
+# still moving at N = 80 and 20 + 16 modes (chain order 0.73), so no tolerance could be honest.
+FEATHERING_POINTS = ((150.0, 0.85), (150.0, 1.3))
 FEATHERING_REFERENCE = "modal like-with-like, section-rigid lag (the chain's kinematics), 20+16 modes"
 # The coupled chains converge at first order in N (second-order kinematics of the hinges),
 # so a first-order Richardson step leaves an O(N^-2) remainder. Measured with the quick
@@ -79,7 +83,7 @@ def named_cases() -> dict[str, ValidationCase]:
                         FEATHERING_REFERENCE: baseline(area_gyration2=0.0, bending_modes=20, torsion_modes=16,
                                                        lag_kinematics="section")},
                        FEATHERING_REFERENCE, FEATHERING_TOLERANCE, order=1.0, growth_tolerance=FEATHERING_GROWTH_TOLERANCE,
-                       feather_stroke_deg=120.0, points=((150.0, 0.85),), hinge_orders=("bend-twist", "twist-bend"),
+                       feather_stroke_deg=120.0, points=FEATHERING_POINTS, hinge_orders=("bend-twist", "twist-bend"),
                        notes=("the paper's v = 0 lag kinematics drop the in-plane displacement of a bent, twisted "
                               "section; the chain is rigid in its own chord plane (lag_kinematics = 'section', "
                               "docs/lag_kinematics.md)",)),
