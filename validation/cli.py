@@ -63,11 +63,23 @@ def command_floquet(args) -> int:
 
     result = floquet(load_wing_from_args(args), FlightCondition(args.phi, args.ratio, args.theta))
     record = result.to_dict()
-    if args.json:
-        print(json.dumps(record, indent=2))
-    else:
-        print(f"max|mu| = {record['max_multiplier']:.8f}  growth/period = {record['growth_per_period']:.6g}  "
-              f"{'stable' if record['stable'] else 'UNSTABLE'}  (Phi = {args.phi:g} deg, s = {args.ratio:g}, Theta = {args.theta:g} deg)")
+    return _emit(record, args.json, f"max|mu| = {record['max_multiplier']:.8f}  growth/period = "
+                 f"{record['growth_per_period']:.6g}  {'stable' if record['stable'] else 'UNSTABLE'}  "
+                 f"(Phi = {args.phi:g} deg, s = {args.ratio:g}, Theta = {args.theta:g} deg)")
+
+
+def _emit(record: dict, as_json: bool, summary: str) -> int:
+    """One JSON object (--json) or a one-line summary on stdout."""
+    print(json.dumps(record, indent=2) if as_json else summary)
+    return 0
+
+
+def _write_and_print(text: str, out) -> int:
+    from flapwing.modal.results import write_text_atomic
+
+    if out:
+        write_text_atomic(out, text)
+    print(text)
     return 0
 
 
@@ -152,15 +164,9 @@ def command_benchmark(args) -> int:
 
 
 def command_convergence(args) -> int:
-    from flapwing.modal.results import write_text_atomic
-
     from .convergence import markdown, mode_convergence, step_convergence
 
-    text = markdown(mode_convergence(), step_convergence())
-    if args.out:
-        write_text_atomic(args.out, text)
-    print(text)
-    return 0
+    return _write_and_print(markdown(mode_convergence(), step_convergence()), args.out)
 
 
 def command_mjcf(args) -> int:
@@ -206,24 +212,14 @@ def command_mujoco(args) -> int:
     }
     if beta:
         record["equivalent_modal_damping"] = [list(row) for row in equivalent_modal_damping(wing, args.ratio, beta).matrix]
-    if args.json:
-        print(json.dumps(record, indent=2))
-    else:
-        print(f"MuJoCo chain N = {args.segments} ({result.method}): max|mu| = {result.max_multiplier:.6f}, "
-              f"{'stable' if record['stable'] else 'UNSTABLE'}")
-    return 0
+    return _emit(record, args.json, f"MuJoCo chain N = {args.segments} ({result.method}): max|mu| = "
+                 f"{result.max_multiplier:.6f}, {'stable' if record['stable'] else 'UNSTABLE'}")
 
 
 def command_chain_study(args) -> int:
-    from flapwing.modal.results import write_text_atomic
-
     from .chain_study import study
 
-    text = study(_segment_ladder(args.segments))
-    if args.out:
-        write_text_atomic(args.out, text)
-    print(text)
-    return 0
+    return _write_and_print(study(_segment_ladder(args.segments)), args.out)
 
 
 def command_attribute(args) -> int:
