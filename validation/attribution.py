@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -67,7 +67,6 @@ class Attribution:
     hinge_order: str
     rows: list
     seconds: float
-    notes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {**asdict(self), "rows": [{**asdict(row), "gaps": {v: row.gap(v) for v in row.modal}} for row in self.rows]}
