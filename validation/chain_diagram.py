@@ -137,20 +137,38 @@ def segment_diagram(
 
 
 def extrapolate(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per point: the Richardson limit in N and the observed order (NaN if not observed).
+    """Per point: the Richardson limit in N of max|mu| and the observed order (NaN if not).
 
-    ``values`` has shape (len(segments), rows, columns) for N doubling.
+    The extrapolation is done on the growth per period sigma = ln max|mu| (Eq. 43's
+    quantity, docs/where_the_paper_is_wrong.md, section 2), not on max|mu| itself. Both
+    converge at the same order in N, and near |mu| = 1 they agree to second order in
+    sigma; but deep in an unstable region the chain's values at N = 20, 40, 80 can differ by
+    orders of magnitude (1e74, 6e71, 1e66 at Phi = 180 deg, s = 0.1, Theta = 120 deg), and a
+    linear step in max|mu| then lands below 1: a point unstable at every N was reported
+    stable. In sigma the step is 170 -> 151 -> ~137, still unstable.
+
+    Parameters
+    ----------
+    values : ndarray, shape (len(segments), rows, columns)
+        max|mu| for N doubling.
+
+    Returns
+    -------
+    limit : ndarray, shape (rows, columns)
+        exp of the extrapolated sigma, at least 1 (an undamped Hamiltonian map has
+        max|mu| >= 1: a limit below is round-off of values at 1).
+    order : ndarray
+        The observed order used, NaN where the fallback order was used or N converged.
     """
+    growth = np.log(np.maximum(values, 1.0))
     limit = np.empty(values.shape[1:])
     order = np.full(values.shape[1:], np.nan)
     for index in np.ndindex(limit.shape):
-        column = [float(v) for v in values[(slice(None), *index)]]
+        column = [float(v) for v in growth[(slice(None), *index)]]
         limit[index], used, observed = richardson(column, FALLBACK_ORDER)
         if observed and used is not None:
             order[index] = used
-    # an undamped Hamiltonian map has max|mu| >= 1 (mu, 1/conj(mu) pairs): an extrapolation
-    # that dips below at a stable point is round-off of three values at 1
-    return np.maximum(limit, 1.0), order
+    return np.exp(np.maximum(limit, 0.0)), order
 
 
 def compute_chain_diagram(
@@ -223,7 +241,7 @@ def compute_chain_diagram(
         },
         "segments": list(segments),
         "extrapolation": {
-            "method": "Richardson in N per point, observed order in "
+            "method": "Richardson in N of ln max|mu| per point, observed order in "
             f"{list(ORDER_RANGE)}, else order {FALLBACK_ORDER:g}",
             "observed_fraction": float(np.isfinite(order).mean()),
         },

@@ -177,9 +177,8 @@ def run(args) -> int:
 def _figure(plotting, diagram, wing, args, out) -> None:
     fig, axes = plotting.figure_grid(1, 1, width=5.0, height=4.2)
     if args.model == "chain":
-        title = (
-            f"MuJoCo chain, N = {list(diagram.arrays['segments'])} extrapolated, Θ={args.theta:g}°"
-        )
+        ladder = [int(n) for n in diagram.arrays["segments"]]
+        title = f"MuJoCo chain, N = {ladder} extrapolated, Θ={args.theta:g}°"
     else:
         title = f"N_w={wing.bending_modes}, N_γ={wing.torsion_modes}, Θ={args.theta:g}°"
     plotting.draw_diagram(axes[0, 0], diagram, title)
