@@ -197,7 +197,30 @@ def modes_of(chain: ChainModel) -> ChainModes:
         raise ParameterError(
             "joint damping", chain.metadata["joint_damping_ratio"], "the reduced chain is undamped"
         )
-    system = identify(chain)
+    return modes_from_system(identify(chain), chain.layout.segments, chain.layout.hinge_order)
+
+
+def modes_from_system(system: FrameRateSystem, segments: int, hinge_order: str) -> ChainModes:
+    """The nonrotating modes of an identified, undamped chain system.
+
+    Parameters
+    ----------
+    system : FrameRateSystem
+        The chain's identified system (mjcf.continuous.identify), without joint damping.
+    segments : int
+        N.
+    hinge_order : {"bend-twist", "twist-bend"}
+
+    Returns
+    -------
+    ChainModes
+        Frequencies over omega_w1 at the system's own s.
+
+    Raises
+    ------
+    ParameterError
+        If the sections have Coriolis coupling (the reduced chain assumes none).
+    """
     scale = np.abs(system.elastic_stiffness).max()
     coriolis = np.abs(system.coriolis).max()
     if coriolis > CORIOLIS_TOLERANCE * scale:
@@ -209,8 +232,8 @@ def modes_of(chain: ChainModel) -> ChainModes:
         )
     values, shapes = scipy.linalg.eigh(system.elastic_stiffness, system.mass)
     return ChainModes(
-        chain.layout.segments,
-        chain.layout.hinge_order,
+        segments,
+        hinge_order,
         system,
         np.sqrt(np.clip(values, 0.0, None)),
         shapes,

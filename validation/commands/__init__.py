@@ -17,6 +17,7 @@ from . import (
     floquet,
     mjcf,
     mujoco,
+    paper_check,
     record,
     response,
     validate,
@@ -37,4 +38,5 @@ COMMANDS = (
     record,
     chain_study,
     attribute,
+    paper_check,
 )
