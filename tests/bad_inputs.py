@@ -338,6 +338,65 @@ BAD_INPUTS = (
     BadInput(
         "scheduler malformed", ("validate", "--scheduler", "nonsense", "--out", "v"), "--scheduler"
     ),
+    # --- the paper check ----------------------------------------------------------------
+    BadInput("paper-check Theta malformed", ("paper-check", "--theta", "0,sixty"), "--theta"),
+    BadInput("paper-check Theta beyond a turn", ("paper-check", "--theta", "0,400"), "--theta"),
+    BadInput("paper-check Theta repeated", ("paper-check", "--theta", "120,120"), "--theta"),
+    BadInput("paper-check grid 1", ("paper-check", "--grid", "1"), "--grid"),
+    BadInput(
+        "paper-check segments not doubling", ("paper-check", "--segments", "20,30,40"), "--segments"
+    ),
+    BadInput(
+        "paper-check check modes not more",
+        ("paper-check", "--check-modes", "12,8"),
+        "--check-modes",
+    ),
+    BadInput(
+        "paper-check spot counts increasing",
+        ("paper-check", "--spot-points", "10,20,2"),
+        "--spot-points",
+    ),
+    BadInput(
+        "paper-check spot counts not one per N",
+        ("paper-check", "--spot-points", "10,2"),
+        "--spot-points",
+    ),
+    BadInput(
+        "paper-check spot counts not numbers",
+        ("paper-check", "--spot-points", "a,b,c"),
+        "--spot-points",
+    ),
+    BadInput(
+        "paper-check spot counts beyond the mesh",
+        ("paper-check", "--grid", "5", "--spot-points", "30,2,1"),
+        "--spot-points",
+    ),
+    BadInput(
+        "paper-check stepped points beyond the spot checks",
+        ("paper-check", "--spot-points", "3,2,1", "--stepped-points", "4"),
+        "--stepped-points",
+    ),
+    BadInput(
+        "paper-check stepped points negative",
+        ("paper-check", "--stepped-points", "-1"),
+        "--stepped-points",
+    ),
+    BadInput(
+        "paper-check hawkmoth file missing",
+        ("paper-check", "--hawkmoth", "missing.toml"),
+        "wing file",
+    ),
+    BadInput(
+        "paper-check scheduler malformed",
+        ("paper-check", "--scheduler", "nonsense"),
+        "--scheduler",
+    ),
+    BadInput(
+        "paper-check --out a file",
+        ("paper-check", "--out", "taken"),
+        "--out",
+        _write("taken", "x"),
+    ),
     BadInput("record case unknown", ("record", "--case", "nope", "--out", "x.rrd"), "--case"),
     BadInput("record periods zero", ("record", "--periods", "0", "--out", "x.rrd"), "--periods"),
     BadInput("record segments 1", ("record", "--segments", "1", "--out", "x.rrd"), "--segments"),

@@ -89,15 +89,20 @@ class Progress:
     Attributes
     ----------
     stage : callable
-        ``stage(message)``.
+        ``stage(message)``, or None.
     rows, items : callable or None
         ``rows(done, total)`` for a diagram's rows, ``items(done, total)`` for the spot
         checks.
     """
 
-    stage: Callable[[str], None] = lambda _message: None
+    stage: Callable[[str], None] | None = None
     rows: Callable[[int, int], None] | None = None
     items: Callable[[int, int], None] | None = None
+
+    def say(self, message: str) -> None:
+        """Report a stage (nothing when ``stage`` is None)."""
+        if self.stage is not None:
+            self.stage(message)
 
 
 def modal_models(modes=MODES, check_modes=CHECK_MODES) -> tuple[ModalVariant, ...]:
@@ -237,7 +242,7 @@ class _ChainStage:
         self.progress, self.prefix, self.rows = progress, prefix, progress.rows
 
     def __call__(self, message: str) -> None:
-        self.progress.stage(f"{self.prefix}{message}")
+        self.progress.say(f"{self.prefix}{message}")
 
 
 def chain_diagram(
@@ -314,7 +319,7 @@ def theta_diagrams(
     folder = theta_folder(out, theta)
     diagrams = {}
     for variant in modal_models(settings.modes, settings.check_modes):
-        progress.stage(f"Θ = {theta:g}°: {variant.label}")
+        progress.say(f"Θ = {theta:g}°: {variant.label}")
         diagrams[variant.key] = modal_diagram(
             folder / f"{variant.key}.npz",
             variant.wing,
@@ -535,9 +540,7 @@ def run_paper_check(
         items += spot_checks.spot_items(
             wing, theta, strokes, ratios, settings.segments, settings.spot, first.max_multiplier
         )
-    progress.stage(
-        f"spot checks: {len(items)} chain values (resumable: {out / 'spot_checks.jsonl'})"
-    )
+    progress.say(f"spot checks: {len(items)} chain values (resumable: {out / 'spot_checks.jsonl'})")
     results = run_sweep(
         items, ResultStore(out / "spot_checks.jsonl"), scheduler, progress=progress.items
     )

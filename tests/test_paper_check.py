@@ -1,0 +1,214 @@
+"""flapwing paper-check: agreement arithmetic, spot checks, fliers, the command end to end.
+
+The synthetic verdict maps below are drawn so that every count can be done by hand; the
+real-chain numbers are in docs/where_the_paper_is_wrong.md and in the slow test at the end.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from flapwing.validation import diagram_agreement as agreement
+from flapwing.validation import flier_check, spot_checks
+from flapwing.validation.chain_diagram import extrapolate
+from flapwing.validation.cli import main
+from flapwing.validation.sweep import ResultStore, run_sweep
+
+
+def _maps():
+    """20 x 20: a 6 x 6 block shifted by one row, and a 5 x 5 block in the model only."""
+    reference = np.zeros((20, 20), dtype=bool)
+    model = np.zeros((20, 20), dtype=bool)
+    reference[2:8, 2:8] = True
+    model[3:9, 2:8] = True
+    model[12:17, 12:17] = True
+    return model, reference
+
+
+def test_verdict_agreement_counts_far_and_near_points_by_hand():
+    model, reference = _maps()
+    result = agreement.verdict_agreement(model, reference)
+    far, near = result["far"], result["near"]
+    # the one-row shift disagrees on row 2 (chain only) and row 8 (model only), 6 points each,
+    # all next to a boundary; of the 5 x 5 block only its 3 x 3 interior is a cell away from
+    # its edge
+    assert far["model_only"] == 9 and far["reference_only"] == 0
+    assert near["model_only"] == 6 + 16 and near["reference_only"] == 6
+    assert far["points"] + near["points"] == 400
+    assert far["agreement"] == pytest.approx((far["points"] - 9) / far["points"])
+    assert result["model_unstable"] == (36 + 25) / 400
+    assert result["agreement"] == (400 - 6 - 6 - 25) / 400
+
+
+def test_agreement_fails_on_maps_of_other_shapes():
+    with pytest.raises(ValueError):
+        agreement.verdict_agreement(np.zeros((3, 3), bool), np.zeros((3, 4), bool))
+
+
+def test_disagreement_regions_give_phi_and_s_extents():
+    model, reference = _maps()
+    strokes, ratios = np.linspace(0.0, 190.0, 20), np.linspace(0.0, 3.8, 20)  # 10 deg, 0.2
+    found = agreement.disagreement_regions(model, reference, strokes, ratios)
+    assert len(found["regions"]) == 1
+    region = found["regions"][0]
+    assert region["points"] == 25 and region["far_points"] == 9 and region["model_unstable"]
+    assert region["phi_deg"] == [120.0, 160.0]
+    assert region["s"] == pytest.approx([2.4, 3.2])
+    assert (found["small_regions"], found["small_points"]) == (2, 12)  # the two shifted rows
+    text = agreement.describe_region(region, "paper", "chain")
+    assert text.startswith("Φ 120–160°, s 2.40–3.20 (25 points, 9 away from boundaries)")
+    assert text.endswith("paper unstable, chain stable")
+
+
+def test_attribution_names_the_step_that_settles_each_verdict():
+    reference = np.array([True, True, True, False, True])
+    ladder = [
+        np.array([True, False, False, True, False]),  # the paper: agrees only at point 0
+        np.array([True, True, False, True, False]),  # step 1 settles point 1
+        np.array([True, True, True, True, True]),  # step 2 settles points 2 and 4
+        np.array([True, True, True, True, False]),  # step 3 breaks point 4 again
+    ]
+    cause = agreement.attribute_steps(ladder, reference)
+    # point 3 disagrees all the way: a residual (4); point 4 is settled by step 2 and broken
+    # again by step 3: the last model disagrees, a residual as well
+    assert cause.tolist() == [-1, 1, 2, 4, 4]
+
+
+def test_chain_extrapolation_keeps_points_unstable_at_every_n_unstable():
+    # measured per-N values of the reduced chain at Phi = 180 deg, s = 0.1, Theta = 120 deg;
+    # a first-order step in max|mu| itself gives 2 x 9.5e65 - 6.3e71 < 0, i.e. "stable"
+    deep = np.array([1.05247152e74, 6.34838588e71, 9.54797968e65]).reshape(3, 1, 1)
+    limit, _order = extrapolate(deep)
+    assert limit[0, 0] > 1e50
+    # near |mu| = 1 the growth converges at first order to 0: the limit is 1 (stable)
+    near_one = np.exp(np.array([4e-3, 2e-3, 1e-3])).reshape(3, 1, 1)
+    limit, order = extrapolate(near_one)
+    assert limit[0, 0] == pytest.approx(1.0, abs=1e-12) and order[0, 0] == pytest.approx(1.0)
+
+
+def test_spot_sample_is_seeded_nested_and_avoids_s_zero():
+    strokes, ratios = np.linspace(0, 180, 7), np.linspace(0, 4, 7)
+    ten = spot_checks.sample_points(ratios, strokes, 10, seed=3)
+    assert spot_checks.sample_points(ratios, strokes, 4, seed=3) == ten[:4]
+    assert spot_checks.sample_points(ratios, strokes, 10, seed=3) == ten
+    assert len(set(ten)) == 10 and all(row > 0 for row, _ in ten)
+    assert spot_checks.sample_points(ratios, strokes, 10, seed=4) != ten
+
+
+def test_stepped_points_alternate_moderately_unstable_and_stable():
+    values = np.array([[1.0, 3.0, 1e4], [1.0, 50.0, 1.0]])
+    sample = [(0, 2), (0, 1), (0, 0), (1, 1), (1, 0)]
+    chosen = spot_checks.stepped_points(sample, values, 1e-5, 3)
+    # 1e4 is too unstable for MuJoCo's finite differences; then unstable, stable, unstable
+    assert chosen == [(0, 1), (0, 0), (1, 1)]
+
+
+def test_flier_boxes_on_the_121_mesh():
+    from flapwing.modal.diagram import paper_axes
+    from flapwing.modal.fliers import TABLE_1
+
+    strokes, ratios = paper_axes(121)  # 1.5 deg and 1/30 apart
+    boxes = {f.name: flier_check.flier_box(f, strokes, ratios) for f in TABLE_1}
+    # Manduca: Phi 115.5, 117, 118.5, 120; s = k/30 for k = 35..46
+    assert boxes["Manduca sexta"].sum() == 4 * 12
+    assert boxes["NASA Langley test bed"].sum() == 1  # Phi = 45, s = 1: mesh points
+    assert boxes["University of Maryland test bed"].sum() == 97  # nearest Phi, s 0.8..4
+    assert boxes["Robofly test bed"] is None and boxes["Insects"] is None
+
+
+@pytest.mark.concurrency
+def test_spot_check_sweep_resumes_bit_identically(tmp_path):
+    from flapwing.modal.wing import baseline
+
+    strokes, ratios = np.linspace(0, 180, 5), np.linspace(0, 4, 5)
+    plan = spot_checks.SpotPlan((3, 2, 1), 0, seed=1)
+    values = np.ones((5, 5))
+    items = spot_checks.spot_items(baseline(), 120.0, strokes, ratios, (4, 8, 16), plan, values)
+    assert len(items) == 6
+
+    def interrupt(done, _total):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    store = ResultStore(tmp_path / "interrupted.jsonl")
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(items, store, workers=1, progress=interrupt)
+    kept = len(store.load())
+    assert 2 <= kept < 6
+    resumed = run_sweep(items, store, workers=2)
+    assert len(store.path.read_text().splitlines()) == 6  # nothing computed twice
+    straight = run_sweep(items, ResultStore(tmp_path / "straight.jsonl"), workers=1)
+    for key, record in straight.items():
+        ours = {k: v for k, v in resumed[key]["value"].items() if k != "seconds"}
+        theirs = {k: v for k, v in record["value"].items() if k != "seconds"}
+        assert ours == theirs  # bit for bit: every float compared exactly
+
+
+TINY = [
+    "paper-check",
+    "--theta",
+    "120",
+    "--grid",
+    "7",
+    "--segments",
+    "2,4,8",
+    "--modes",
+    "1,1",
+    "--check-modes",
+    "2,1",
+    "--spot-points",
+    "3,1,1",
+    "--stepped-points",
+    "1",
+    "--quiet",
+]
+
+
+def _strict(text):
+    def refuse(constant):
+        raise ValueError(constant)
+
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.concurrency
+def test_paper_check_command_end_to_end_and_resumes(tmp_path, capsys):
+    out = tmp_path / "check"
+    assert main([*TINY, "--out", str(out)]) == 0
+    report = _strict((out / "report.json").read_text())
+    entry = report["thetas"][0]
+    assert entry["theta_deg"] == 120.0
+    assert set(entry["agreement"]) >= {"section", "paper", "printed"}
+    assert [p["segments"] for p in entry["spot_checks"]["points"]] == [2, 2, 2, 4, 8]
+    assert len(entry["spot_checks"]["stepped"]) == 1
+    assert entry["hawkmoth"]["verdicts"]["chain"]["unstable"] is not None
+    for name in ("report.md", "theta120.png", "spot_checks.png", "theta120/section.npz"):
+        assert (out / name).exists(), name
+    assert "Where the paper's verdict" in (out / "report.md").read_text()
+    assert not list(out.rglob("*.partial.npz"))
+    stored = (out / "spot_checks.jsonl").read_text()
+    before = (out / "report.json").read_bytes()
+    capsys.readouterr()
+    # the rerun reuses every diagram and spot check: the same report, byte for byte
+    assert main([*TINY, "--out", str(out)]) == 0
+    assert (out / "spot_checks.jsonl").read_text() == stored
+    assert (out / "report.json").read_bytes() == before
+
+
+@pytest.mark.slow
+def test_reduced_chain_within_the_truncation_tolerance_at_real_points():
+    # The truncation target (1e-3 relative on max|mu|) at N = 20, Theta = 120 deg, against the
+    # whole chain in continuous time, at points of moderate growth (max|mu| <= 100: the range
+    # in which the reduction is claimed to hold, docs/where_the_paper_is_wrong.md, section 2).
+    # The reduced value is the chain diagram's own (the sweep kernel on the reduced system).
+    from flapwing.mjcf.estimators import chain_floquet
+    from flapwing.modal.conditions import FlightCondition
+    from flapwing.modal.wing import baseline
+
+    wing = baseline()
+    for phi, ratio in ((150.0, 0.85), (150.0, 1.3), (120.0, 1.1), (60.0, 2.1), (90.0, 3.0)):
+        whole = spot_checks.unreduced_point(wing, phi, ratio, 120.0, 20)
+        assert whole["magnus_converged"]
+        reduced = chain_floquet(wing, FlightCondition(phi, ratio, 120.0), 20, "reduced")
+        error = abs(reduced.max_multiplier - whole["max_multiplier"]) / whole["max_multiplier"]
+        assert error <= spot_checks.TRUNCATION_TOLERANCE, (phi, ratio, error)
