@@ -98,7 +98,7 @@ def test_spot_sample_is_seeded_nested_and_avoids_s_zero():
 def test_stepped_points_alternate_moderately_unstable_and_stable():
     values = np.array([[1.0, 3.0, 1e4], [1.0, 50.0, 1.0]])
     sample = [(0, 2), (0, 1), (0, 0), (1, 1), (1, 0)]
-    chosen = spot_checks.stepped_points(sample, values, 1e-5, 3)
+    chosen = spot_checks.informative_points(sample, values, 1e-5, 3)
     # 1e4 is too unstable for MuJoCo's finite differences; then unstable, stable, unstable
     assert chosen == [(0, 1), (0, 0), (1, 1)]
 

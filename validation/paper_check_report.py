@@ -102,12 +102,12 @@ def _spot_table(spot: dict) -> list[str]:
     for n, record in spot["by_segments"].items():
         if not record["points"]:
             continue
-        moderate = record["moderate"]
+        resolved = record["resolved"]
         lines.append(
             f"| {n} | {record['points']} | {record['max_relative_error']:.1e} / "
-            f"{moderate.get('max_relative_error', float('nan')):.1e} | "
+            f"{resolved.get('max_relative_error', float('nan')):.1e} | "
             f"{record['median_relative_error']:.1e} | {record['max_truncation_error']:.1e} | "
-            f"{record['over_tolerance']} / {moderate.get('over_tolerance', 0)} | "
+            f"{record['over_tolerance']} / {resolved.get('over_tolerance', 0)} | "
             f"{record['verdicts_agree']} of {record['points']} "
             f"({record['near_boundary_agree']} of {record['near_boundary']}) | "
             f"{record['unconverged_magnus']} |"

@@ -14,8 +14,11 @@ stiffness), the same chain is run unreduced:
   in h; first order under feathering, docs/lag_kinematics.md) and the restarted rollouts,
   at a few points of the first N.
 
-The sample is the same for every N: the first ``count`` points of one seeded permutation,
-so the N = 40 and N = 80 checks are subsets of the N = 20 ones. Every value is a work item
+The first N checks the first ``count`` points of one seeded permutation of the mesh; the
+larger N (whose whole chains cost 10x and 70x more) check subsets of it chosen to be
+informative: unstable points of resolved growth and stable points, alternately, in sample
+order (:func:`informative_points`); the time-stepped map and the rollouts run at the first
+of those. Every value is a work item
 of validation/sweep.py whose key ends with a digest of what decides it (wing, Theta, the
 reduction, the Magnus rule), so a rerun computes only what is missing, locally or on Dask.
 """
@@ -44,7 +47,13 @@ from .sweep import WorkItem, raise_recorded
 MAGNUS_TOLERANCE = 1e-5
 MAX_MAGNUS_STEPS = 1024  # N = 80: ~8x the 128-step cost; deeper points are flagged, not refined
 TRUNCATION_TOLERANCE = 1e-3  # relative, on max|mu| (the reduction's target)
-STEPPED_MAX_MULTIPLIER = 100.0  # time-stepped points: finite differences stay linear below
+# Above this max|mu| is not a resolved number in any model: the like-with-like beam at
+# Phi = 150 deg, Theta = 120 deg still changes 1.6, 1.2, 0.4 % per mode step from 12+10 to
+# 24+20 at s = 0.6 (max|mu| ~ 460) and 13, 8, 2 % at s = 0.5 (~4e5), and at Theta = 0,
+# Phi = 154.5 deg, s = 0.033 it grows without bound (2e6, 2e15, 9e17, 8e21, 5e25 from 8+4 to
+# 24+20), as the whole chain does with N (docs/where_the_paper_is_wrong.md, section 2).
+# The truncation target is asserted below it; above it the verdict is compared.
+RESOLVED_MAX_MULTIPLIER = 100.0
 DEFAULT_SEED = 20260612
 STEPPED_FALLBACK_ORDER = 1.0  # MuJoCo's map converges at first order in h under feathering
 
@@ -114,9 +123,11 @@ class SpotPlan:
     Attributes
     ----------
     counts : tuple of int
-        Sampled points checked at each N of the ladder (non-increasing: nested subsets).
+        Points checked at each N of the ladder (non-increasing: nested subsets; after the
+        first N, :func:`informative_points` of the first N's sample).
     stepped : int
-        Points of the first N also run through MuJoCo's time-stepped map and rollouts.
+        Of the informative points, those also run through MuJoCo's time-stepped map and
+        rollouts at the first N.
     seed : int
         Of the sample's permutation.
     """
@@ -183,8 +194,8 @@ def spot_key(kind: str, theta: float, phi: float, ratio: float, segments: int, t
     return f"spot/Theta{theta:g}/Phi{phi:.10g}/s{ratio:.10g}/N{segments}/{kind}#{tag}"
 
 
-def stepped_points(sample: list, values: np.ndarray, epsilon: float, count: int) -> list:
-    """Points for the time-stepped map: alternately unstable (max|mu| <= 100) and stable.
+def informative_points(sample: list, values: np.ndarray, epsilon: float, count: int) -> list:
+    """Alternately unstable (max|mu| <= 100) and stable points of a sample, in its order.
 
     Parameters
     ----------
@@ -199,16 +210,60 @@ def stepped_points(sample: list, values: np.ndarray, epsilon: float, count: int)
     Returns
     -------
     list of (int, int)
-        Taken in sample order, unstable first; MuJoCo's finite differences of whole-period
-        rollouts stay linear only for moderate growth, hence the bound.
+        Taken in sample order, unstable first, so smaller counts are prefixes; the bound
+        keeps MuJoCo's finite differences of whole-period rollouts linear and the values
+        resolved (RESOLVED_MAX_MULTIPLIER).
     """
-    unstable = [p for p in sample if 1.0 + epsilon < values[p] <= STEPPED_MAX_MULTIPLIER]
+    unstable = [p for p in sample if 1.0 + epsilon < values[p] <= RESOLVED_MAX_MULTIPLIER]
     stable = [p for p in sample if values[p] <= 1.0 + epsilon]
     chosen = []
     for pair in zip(unstable, stable):
         chosen.extend(pair)
     chosen += [p for p in unstable + stable if p not in chosen]
     return chosen[:count]
+
+
+def checked_points(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, first_values) -> list:
+    """The points checked at each N of the ladder (module docstring).
+
+    Parameters
+    ----------
+    strokes, ratios : ndarray
+        The mesh.
+    plan : SpotPlan
+    first_values : ndarray
+        The first N's reduced max|mu| on the mesh.
+
+    Returns
+    -------
+    list of list of (int, int)
+        One list per count of ``plan.counts``.
+    """
+    if not plan.counts:
+        return []
+    sample = sample_points(ratios, strokes, plan.counts[0], plan.seed)
+    return [sample] + [
+        informative_points(sample, first_values, INSTABILITY_EPSILON, count)
+        for count in plan.counts[1:]
+    ]
+
+
+def stepped(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, first_values) -> list:
+    """The points run through MuJoCo's time-stepped map and the rollouts.
+
+    Parameters
+    ----------
+    strokes, ratios : ndarray
+    plan : SpotPlan
+    first_values : ndarray
+        The first N's reduced max|mu| on the mesh.
+
+    Returns
+    -------
+    list of (int, int)
+    """
+    sample = sample_points(ratios, strokes, plan.counts[0] if plan.counts else 0, plan.seed)
+    return informative_points(sample, first_values, INSTABILITY_EPSILON, plan.stepped)
 
 
 def spot_items(
@@ -241,10 +296,9 @@ def spot_items(
     list of WorkItem
     """
     tag = digest(wing, theta)
-    sample = sample_points(ratios, strokes, max(plan.counts, default=0), plan.seed)
     items = []
-    for count, n in zip(plan.counts, segments):
-        for row, column in sample[:count]:
+    for points, n in zip(checked_points(strokes, ratios, plan, first_values), segments):
+        for row, column in points:
             phi, s = float(strokes[column]), float(ratios[row])
             items.append(
                 WorkItem(
@@ -254,7 +308,7 @@ def spot_items(
                 )
             )
     first = segments[0]
-    for row, column in stepped_points(sample, first_values, INSTABILITY_EPSILON, plan.stepped):
+    for row, column in stepped(strokes, ratios, plan, first_values):
         phi, s = float(strokes[column]), float(ratios[row])
         for h in STEP_LADDER:
             items.append(
@@ -324,13 +378,13 @@ def compare(
     segments = sorted(diagrams)
     any_diagram = diagrams[segments[0]]
     strokes, ratios = any_diagram.flap_strokes_deg, any_diagram.ratios
-    sample = sample_points(ratios, strokes, max(plan.counts, default=0), plan.seed)
+    first_values = diagrams[segments[0]].max_multiplier
     points, by_segments = [], {}
-    for count, n in zip(plan.counts, segments):
+    for checked, n in zip(checked_points(strokes, ratios, plan, first_values), segments):
         diagram = diagrams[n]
         near = near_boundary(diagram.unstable)
         rows = []
-        for row, column in sample[:count]:
+        for row, column in checked:
             phi, s = float(strokes[column]), float(ratios[row])
             record = _value(results, spot_key("continuous", theta, phi, s, n, tag))
             whole, reduced = record["max_multiplier"], float(diagram.max_multiplier[row, column])
@@ -359,9 +413,7 @@ def compare(
         by_segments[str(n)] = summarise(rows)
     stepped = []
     first = segments[0]
-    for row, column in stepped_points(
-        sample, diagrams[first].max_multiplier, epsilon, plan.stepped
-    ):
+    for row, column in stepped(strokes, ratios, plan, first_values):
         phi, s = float(strokes[column]), float(ratios[row])
         values = [
             _value(results, spot_key(f"stepped-h{h:g}", theta, phi, s, first, tag))
@@ -406,9 +458,10 @@ def summarise(rows: list) -> dict:
         ``points``, ``max_relative_error``, ``median_relative_error``,
         ``max_truncation_error``, ``over_tolerance`` (relative error above
         TRUNCATION_TOLERANCE), ``verdicts_agree``, ``near_boundary``,
-        ``near_boundary_agree``, and the same errors restricted to points with max|mu| <=
-        STEPPED_MAX_MULTIPLIER (``moderate``), where a relative error of max|mu| is a
-        meaningful measure; None for an empty list.
+        ``near_boundary_agree``, ``unconverged_magnus``, and the same errors restricted to
+        points with max|mu| <= RESOLVED_MAX_MULTIPLIER (``resolved``), where max|mu| is a
+        resolved number and its relative error a meaningful measure; ``{"points": 0}`` for
+        an empty list.
     """
     if not rows:
         return {"points": 0}
@@ -433,5 +486,5 @@ def summarise(rows: list) -> dict:
         "near_boundary": len(near),
         "near_boundary_agree": sum(r["reduced_unstable"] == r["whole_unstable"] for r in near),
         "unconverged_magnus": sum(not r["magnus_converged"] for r in rows),
-        "moderate": errors([r for r in rows if r["whole_chain"] <= STEPPED_MAX_MULTIPLIER]),
+        "resolved": errors([r for r in rows if r["whole_chain"] <= RESOLVED_MAX_MULTIPLIER]),
     }
