@@ -1,10 +1,11 @@
 """Floquet multipliers whose step count does not follow the fastest mode.
 
-The method (measured and compared with four others in docs/floquet_method.md): per point,
-K(tau) = Kbar + B(tau) with Kbar the mean over the period and B(tau) = sum_r w_r(Phi) g_r(tau) M_r
-(modal.drive_terms). In the eigenbasis of Kbar the modes above a cutoff omega_e are fast and
-far from any resonance with the drive, whose harmonics that matter are few: they follow it
-quasi-statically, and are eliminated by the exact static correction at every kick,
+The method (measured, and compared with four other families of methods, in
+docs/floquet_method.md): per point, K(tau) = Kbar + B(tau) with Kbar the mean over the period
+and B(tau) = sum_r w_r(Phi) g_r(tau) M_r (modal.drive_terms). In the eigenbasis of Kbar the
+modes above a cutoff omega_e are fast and far from any resonance with the drive, whose
+harmonics that matter are few: they follow it quasi-statically, and are eliminated by the
+exact static correction at every kick,
 
     K_eff(tau) = B_rr(tau) - B_rf(tau) (Lam_f + B_ff(tau))^-1 B_fr(tau),
 
@@ -99,9 +100,13 @@ class AdiabaticMethod:
     ----------
     stiffness : modal.stiffness.TabulatedStiffness
         Without a damping matrix.
+    reversible : bool, optional
+        Integrate half the period with the reversible eigenproblem; default the
+        stiffness's own ``reversible`` (an even K(tau)). False forces the whole period, the
+        path that the reversible one must reproduce (tests/test_adiabatic.py).
     """
 
-    def __init__(self, stiffness):
+    def __init__(self, stiffness, reversible: bool | None = None):
         if stiffness.damping_matrix is not None:
             raise ParameterError(
                 "damping",
@@ -112,7 +117,9 @@ class AdiabaticMethod:
         self.stiffness = stiffness
         self.terms: DriveTerms = drive_terms(stiffness)
         self.largest = np.ascontiguousarray(self.terms.largest_functions())
-        self.reversible = stiffness.reversible
+        self.reversible = stiffness.reversible if reversible is None else bool(reversible)
+        if self.reversible and not stiffness.reversible:
+            raise ParameterError("reversible", True, "needs an even K(tau) (e.g. Theta = 0)")
         self._schedules: dict[int, Schedule] = {}
 
     # --- step control --------------------------------------------------------------
@@ -176,17 +183,10 @@ class AdiabaticMethod:
         )
 
     # --- evaluation ----------------------------------------------------------------
-    def evaluate(self, steps: int, phi: np.ndarray, s2: np.ndarray) -> np.ndarray:
-        """max|mu| over T at points of one step count (-1 where elimination was refused).
-
-        Parameters
-        ----------
-        steps : int
-            N over T, one of the step counts of ``steps_for``.
-        phi, s2 : ndarray
-            Phi (rad) and s^2 of each point.
-        """
-        table, terms = self.schedule(int(steps)), self.terms
+    def _setup(self, table: Schedule, phi, s2, cutoff):
+        """Per-point retained terms, drift flows, retained sizes and term counts."""
+        terms = self.terms
+        phi, s2 = np.ascontiguousarray(phi, dtype=float), np.ascontiguousarray(s2, dtype=float)
         points, size = phi.size, terms.strain.shape[0]
         most = terms.matrices.shape[0] + table.fit.shape[0]
         coefficients = np.empty((points, most, size, size))
@@ -194,6 +194,7 @@ class AdiabaticMethod:
         flows = np.empty((points, table.lengths.size, 3, size))
         sizes = np.empty(points, dtype=np.int64)
         counts = np.empty(points, dtype=np.int64)
+        omega_e = self.cutoff(table.steps) if cutoff is None else float(cutoff)
         kernels.setup_points(
             np.ascontiguousarray(terms.strain),
             np.ascontiguousarray(terms.matrices),
@@ -203,9 +204,9 @@ class AdiabaticMethod:
             KAPPA,
             table.samples,
             table.fit,
-            np.ascontiguousarray(phi),
-            np.ascontiguousarray(s2),
-            np.full(points, self.cutoff(int(steps))),
+            phi,
+            s2,
+            np.full(points, omega_e),
             table.lengths,
             coefficients,
             lam,
@@ -213,6 +214,70 @@ class AdiabaticMethod:
             sizes,
             counts,
         )
+        return coefficients, flows, sizes, counts
+
+    def fundamental_matrix(
+        self, steps: int, phi: float, s2: float, cutoff: float | None = None
+    ) -> np.ndarray:
+        """The retained system's fundamental matrix over the integrated interval, one point.
+
+        For checks (symplecticity, all multipliers); diagrams use :meth:`evaluate`.
+
+        Parameters
+        ----------
+        steps : int
+            N over T.
+        phi, s2 : float
+            Phi (rad) and s^2.
+        cutoff : float, optional
+            omega_e; default ``cutoff(steps)``.
+
+        Returns
+        -------
+        ndarray (2 n_r, 2 n_r)
+            In the eigenbasis of Kbar, state (x, x*) of the retained modes, from 0 to T (to
+            T/2 if ``reversible``). The eliminated modes have |mu| = 1 by construction.
+
+        Raises
+        ------
+        ParameterError
+            If an eliminated mode is not stiff against the drive at this step count.
+        """
+        table = self.schedule(int(steps))
+        coefficients, flows, sizes, counts = self._setup(
+            table, np.array([phi]), np.array([s2]), cutoff
+        )
+        nr, count = int(sizes[0]), int(counts[0])
+        if nr <= 0:
+            why = "every mode is eliminated" if nr == 0 else "an eliminated mode is too soft"
+            raise ParameterError("steps", steps, f"no retained system at this point: {why}")
+        return kernels.fundamental_point(
+            table.rows,
+            count,
+            table.weights,
+            table.gaps,
+            np.ascontiguousarray(coefficients[0, :count, :nr, :nr]),
+            np.ascontiguousarray(flows[0, :, :, :nr]),
+            nr,
+        )
+
+    def evaluate(
+        self, steps: int, phi: np.ndarray, s2: np.ndarray, cutoff: float | None = None
+    ) -> np.ndarray:
+        """max|mu| over T at points of one step count (-1 where elimination was refused).
+
+        Parameters
+        ----------
+        steps : int
+            N over T, one of the step counts of ``steps_for``.
+        phi, s2 : ndarray
+            Phi (rad) and s^2 of each point.
+        cutoff : float, optional
+            omega_e; default ``cutoff(steps)`` (the rule). A fixed value separates the
+            integration error from the elimination's (docs/floquet_method.md, section 6).
+        """
+        table = self.schedule(int(steps))
+        coefficients, flows, sizes, counts = self._setup(table, phi, s2, cutoff)
         out = np.where(sizes == -1, -1.0, np.nan)
         for nr, count in {(int(a), int(b)) for a, b in zip(sizes, counts) if a > 0}:
             group = np.flatnonzero((sizes == nr) & (counts == count))

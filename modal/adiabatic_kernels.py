@@ -459,3 +459,32 @@ def propagate_point(rows, terms, weights, gaps, coefficients, flows, nr, reversi
         p[i, nr + i] = 1.0
     _propagate_single(rows, terms, weights, gaps, coefficients, flows, nr, x, p)
     return _max_modulus(x, p, nr, reversible, workspace(nr if reversible else m2))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def fundamental_point(rows, terms, weights, gaps, coefficients, flows, nr):
+    """The fundamental matrix [[x], [p]] of one point over the schedule (for checks).
+
+    Parameters
+    ----------
+    rows, terms, weights, gaps, nr
+        As for :func:`propagate_group`.
+    coefficients : ndarray (terms, nr, nr)
+    flows : ndarray (U, 3, nr)
+
+    Returns
+    -------
+    ndarray (2 nr, 2 nr)
+        The same propagation as :func:`propagate_point`, before its eigenvalues.
+    """
+    m2 = 2 * nr
+    x = np.zeros((nr, m2))
+    p = np.zeros((nr, m2))
+    for i in range(nr):
+        x[i, i] = 1.0
+        p[i, nr + i] = 1.0
+    _propagate_single(rows, terms, weights, gaps, coefficients, flows, nr, x, p)
+    out = np.empty((m2, m2))
+    out[:nr] = x
+    out[nr:] = p
+    return out

@@ -348,10 +348,43 @@ BAD_INPUTS = (
         lambda folder: (folder / "folder").mkdir(),
     ),
     BadInput(
-        "benchmark sample zero", ("benchmark", "--sample", "0", "--out", "b.json"), "--sample"
+        "benchmark solve_ivp sample zero",
+        ("benchmark", "--ivp-sample", "0", "--out", "b"),
+        "--ivp-sample",
     ),
-    BadInput("benchmark part unknown", ("benchmark", "--part", "gpu", "--out", "b.json"), "--part"),
-    BadInput("benchmark --out not .json", ("benchmark", "--out", "b.txt"), "--out"),
+    BadInput(
+        "benchmark random points zero", ("benchmark", "--random", "0", "--out", "b"), "--random"
+    ),
+    BadInput(
+        "benchmark tongue points too many",
+        ("benchmark", "--tongues", "20000", "--out", "b"),
+        "--tongues",
+    ),
+    BadInput(
+        "benchmark columns not a number", ("benchmark", "--columns", "x", "--out", "b"), "--columns"
+    ),
+    BadInput("benchmark grid 1", ("benchmark", "--grid", "1", "--out", "b"), "--grid"),
+    BadInput("benchmark modes malformed", ("benchmark", "--modes", "8", "--out", "b"), "--modes"),
+    BadInput(
+        "benchmark modes twice", ("benchmark", "--modes", "2,1", "2,1", "--out", "b"), "--modes"
+    ),
+    BadInput(
+        "benchmark reused references not a folder",
+        ("benchmark", "--reuse-references", "nowhere", "--out", "b"),
+        "--reuse-references",
+    ),
+    BadInput(
+        "benchmark modal option with the mujoco part",
+        ("benchmark", "--part", "mujoco", "--grid", "101", "--out", "b"),
+        "--grid",
+    ),
+    BadInput("benchmark part unknown", ("benchmark", "--part", "gpu", "--out", "b"), "--part"),
+    BadInput(
+        "benchmark --out an existing file",
+        ("benchmark", "--quick", "--out", "b.json"),
+        "--out",
+        _write("b.json", "{}"),
+    ),
     BadInput("figure unknown", ("figures", "--only", "fig99", "--out", "f"), "--only"),
     BadInput("figures grid 1", ("figures", "--grid", "1", "--out", "f"), "--grid"),
     BadInput(

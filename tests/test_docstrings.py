@@ -25,7 +25,6 @@ SKIPPED_MODULES = (
     "flapwing.modal.stiffness",
     "flapwing.modal.floquet",
     "flapwing.modal.diagram",
-    "flapwing.validation.benchmark",
     "flapwing.validation.recording",
     "flapwing.validation.cli",
     "flapwing.validation.commands",

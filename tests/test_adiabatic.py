@@ -1,0 +1,260 @@
+"""The adiabatic Floquet method (modal.adiabatic, docs/floquet_method.md) against DOP853,
+the splitting method and its own exact structure.
+
+Method error, as measured (docs/floquet_method.md, sections 6 and 7): the step rule keeps
+the relative error of max|mu| below 1e-5 per band of Phi (fitted so; the largest seen on
+51,686 8 + 4 column points was 9.0e-6, at DOP853 reference points 4.3e-6 for 8 + 4 and
+2.3e-6 for 12 + 10), and stable undamped points sit on |mu| = 1 to round-off (6.4e-14).
+Tolerances below are set from these: 2e-5 relative on max|mu| (twice the rule's bound,
+the room for a point not in the measured sets) and 1e-12 on |mu| - 1 at stable points
+(about 15x the round-off measured).
+"""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from flapwing.modal.adiabatic import AdiabaticMethod, adiabatic_max_multipliers
+from flapwing.modal.conditions import FlightCondition, SolverSettings
+from flapwing.modal.damping import ModalDamping
+from flapwing.modal.floquet import max_multipliers
+from flapwing.modal.reference import reference_max_multiplier
+from flapwing.modal.stiffness import PeriodicStiffness
+from flapwing.modal.wing import baseline
+
+EPS = 1e-5  # Eq. (43)
+RULE_TOLERANCE = 2e-5  # relative, on max|mu| (module docstring)
+ROUND_OFF = 1e-12  # on |mu| - 1 at stable undamped points (module docstring)
+ADIABATIC, SPLITTING = SolverSettings(method="adiabatic"), SolverSettings(method="splitting")
+
+
+def _stiffness(modes, theta=120.0, **overrides):
+    return PeriodicStiffness(
+        baseline(bending_modes=modes[0], torsion_modes=modes[1], **overrides), theta
+    )
+
+
+def _max_mu(stiffness, points, settings=ADIABATIC):
+    strokes, ratios = np.array(points, dtype=float).T
+    return max_multipliers(stiffness, strokes, ratios, settings)[0]
+
+
+def _serial(method, steps, phi, s2, indices):
+    """run_chunks for adiabatic_max_multipliers without the thread pool."""
+    out = np.empty(indices.size)
+    for count in np.unique(steps[indices]):
+        where = np.flatnonzero(steps[indices] == count)
+        out[where] = method.evaluate(int(count), phi[indices[where]], s2[indices[where]])
+    return out
+
+
+# DOP853 at rtol = atol = 1e-12 over pi, squared (K is pi-periodic), Table 2 wing at
+# Theta = 120 deg: copied from the prototype study's caches /work/scratch/kernel/refs_8_4.json
+# and refs_12_10.json (computed with modal.reference.reference_monodromy). "thin": unstable
+# mesh points whose two s-neighbours (s +- 4/600) are stable, found on full 601-point columns
+# of the splitting method; the neighbours are listed with them.
+DOP853 = {
+    (8, 4): [
+        (150.0, 1.0, 7.0787584770772565),  # random, strongly unstable
+        (126.0, 0.9066666666666667, 5.23715928020468),  # random
+        (150.9, 3.306666666666667, 1.0000000000000044),  # high s, stable
+        (120.0, 0.42000000000000004, 1.0000000000000018),  # neighbour of the next
+        (120.0, 0.4266666666666667, 1.1629011068401096),  # thin tongue
+        (120.0, 0.43333333333333335, 1.0000000000000022),  # neighbour
+        (180.0, 1.4200000000000002, 1.0114935594182972),  # thin tongue, weak (1.1e-2)
+        (60.0, 2.1333333333333333, 1.026317071144411),  # thin tongue
+    ],
+    (12, 10): [
+        (120.0, 0.42000000000000004, 1.000000000000003),  # neighbour
+        (120.0, 0.4266666666666667, 1.1637595308158197),  # thin tongue
+        (120.0, 0.43333333333333335, 1.0000000000000022),  # neighbour
+        (180.0, 1.4200000000000002, 1.0114951013981268),  # thin tongue, weak
+    ],
+}
+
+
+@pytest.mark.parametrize("modes", list(DOP853), ids=lambda m: f"{m[0]}+{m[1]}")
+def test_against_dop853_including_thin_tongues(modes):
+    points = [(phi, s) for phi, s, _ in DOP853[modes]]
+    expected = np.array([value for _, _, value in DOP853[modes]])
+    values = _max_mu(_stiffness(modes), points)
+    assert np.array_equal(values > 1 + EPS, expected > 1 + EPS)
+    unstable = expected > 1 + EPS
+    assert np.all(np.abs(values - expected)[unstable] <= RULE_TOLERANCE * expected[unstable])
+    # a stable point is on the unit circle to round-off, not to the method's error
+    assert np.all(values[~unstable] - 1.0 <= ROUND_OFF)
+
+
+def test_against_dop853_computed_here_three_modes():
+    # 2 + 1 is cheap for DOP853 (about 0.05 s a point): computed in the test
+    stiffness = _stiffness((2, 1))
+    points = [(150.0, 0.85), (170.0, 0.45), (120.0, 2.3), (60.0, 0.2), (90.0, 2.0)]
+    reference = np.array(
+        [reference_max_multiplier(stiffness, FlightCondition(p, s, 120.0)) for p, s in points]
+    )
+    values = _max_mu(stiffness, points)
+    assert np.array_equal(values > 1 + EPS, reference > 1 + EPS)
+    assert np.allclose(values, reference, rtol=RULE_TOLERANCE, atol=ROUND_OFF)
+
+
+def _symplectic_form(size):
+    n = size // 2
+    return np.block([[np.zeros((n, n)), np.eye(n)], [-np.eye(n), np.zeros((n, n))]])
+
+
+@pytest.mark.parametrize(
+    "modes, point",
+    [((8, 4), (120.0, 0.43333333333333335)), ((8, 4), (150.9, 3.306666666666667)),
+     ((12, 10), (120.0, 0.42000000000000004)), ((2, 1), (90.0, 2.0))],
+)  # fmt: skip
+def test_stable_points_have_every_multiplier_on_the_unit_circle(modes, point):
+    # every stage is a symplectic map (exact drifts, symmetric kicks), so the retained
+    # fundamental matrix is symplectic to round-off and a stable point's multipliers all
+    # have |mu| = 1 to round-off; the eliminated modes have |mu| = 1 by construction.
+    # Points: stable DOP853 reference points (above) and a stable 2 + 1 point.
+    method = AdiabaticMethod(_stiffness(modes))
+    phi = math.radians(point[0])
+    steps = int(method.steps_for(np.array([point[0]]))[0])
+    q = method.fundamental_matrix(steps, phi, point[1] ** 2)
+    omega = _symplectic_form(q.shape[0])
+    assert np.abs(q.T @ omega @ q - omega).max() < 1e-13 * max(1.0, np.abs(q).max() ** 2)
+    moduli = np.abs(np.linalg.eigvals(q)) ** 2  # over pi, squared: over 2 pi
+    assert np.abs(moduli - 1.0).max() <= ROUND_OFF
+
+
+def test_integration_is_sixth_order_at_a_fixed_cutoff():
+    # with omega_e fixed the eliminated system is the same at every N, and SRKN_11^b is of
+    # order 6: error against N = 512 at the same cutoff, observed order from N = 32, 48, 64,
+    # 96 (measured 5.97, 5.98, 5.96 at this point) must lie in 6 +- 0.5. The point
+    # (150 deg, s = 1, 8 + 4) retains the 6 modes below omega_e = 25 and eliminates 6.
+    method = AdiabaticMethod(_stiffness((8, 4)))
+    phi, s2 = np.array([math.radians(150.0)]), np.array([1.0])
+
+    def value(steps):
+        return method.evaluate(steps, phi, s2, cutoff=25.0)[0]
+
+    reference = value(512)
+    steps = np.array([32, 48, 64, 96])
+    errors = np.array([abs(value(n) - reference) for n in steps])
+    orders = np.log(errors[:-1] / errors[1:]) / np.log(steps[1:] / steps[:-1])
+    assert np.all(np.abs(orders - 6.0) < 0.5), orders
+
+
+def test_elimination_error_falls_like_the_fourth_power_of_the_cutoff():
+    # the quasi-static elimination misses the next term of the adiabatic expansion,
+    # (nu / omega_f)^2 B^2 / lam_f, so its error falls like omega_e^-4 (measured at this
+    # point: 7.9e-7, 1.6e-7, 2.4e-8, 5.1e-9 at omega_e = 25, 40, 60, 90; local orders 3.4,
+    # 4.7, 3.8). N = 256 makes the integration error negligible (< 1e-12, the test above).
+    # Band: orders in [3, 5.5]. Reference: DOP853 (150 deg, 1.0) in DOP853 above, over pi,
+    # as sqrt of the 2 pi value.
+    method = AdiabaticMethod(_stiffness((8, 4)))
+    phi, s2 = np.array([math.radians(150.0)]), np.array([1.0])
+    reference = math.sqrt(7.0787584770772565)
+    cutoffs = np.array([25.0, 40.0, 60.0, 90.0])
+    errors = np.array([abs(method.evaluate(256, phi, s2, c)[0] - reference) for c in cutoffs])
+    orders = np.log(errors[:-1] / errors[1:]) / np.log(cutoffs[1:] / cutoffs[:-1])
+    assert np.all((orders > 3.0) & (orders < 5.5)), (errors, orders)
+
+
+@pytest.mark.parametrize("modes", [(2, 1), (8, 4)], ids=["2+1", "8+4"])
+def test_reversible_half_period_equals_the_whole_period(modes):
+    # Theta = 0: K(tau) is even and the half period with the n_r x n_r reversible
+    # eigenproblem gives the same multipliers as integrating the whole period with the same
+    # steps. The two discrete maps are conjugate (a symmetric method on a symmetric
+    # schedule), so they agree to round-off amplified by the eigenproblem, not to the
+    # method's error: 1e-9 relative (measured: see the assertion message on failure).
+    stiffness = _stiffness(modes, theta=0.0)
+    assert stiffness.reversible
+    # 10 seeded random points (mostly stable at Theta = 0) and 4 in tongues (the splitting
+    # method: max|mu| 1.03 to 2.2 at 8 + 4, 1.03 to 1.9 at 2 + 1 where unstable)
+    rng = np.random.default_rng(7)
+    strokes = np.concatenate([rng.uniform(0.0, 180.0, 10), [110.0, 60.0, 120.0, 130.0]])
+    ratios = np.concatenate([rng.uniform(0.0, 4.0, 10), [0.2, 1.0, 0.2, 0.4]])
+    half, steps_half = adiabatic_max_multipliers(
+        AdiabaticMethod(stiffness), strokes, ratios, _serial
+    )
+    whole, steps_whole = adiabatic_max_multipliers(
+        AdiabaticMethod(stiffness, reversible=False), strokes, ratios, _serial
+    )
+    assert np.array_equal(steps_half, steps_whole)
+    assert np.allclose(half, whole, rtol=1e-9, atol=0.0), np.abs(half / whole - 1).max()
+    assert np.any(half > 1 + EPS) and np.any(half <= 1 + EPS)  # both kinds are compared
+
+
+def test_modal_damping_is_the_exact_shift_and_factor():
+    # q = e^(-zeta tau) u: max|mu| with the paper's 2 zeta I is e^(-2 pi zeta) times the
+    # undamped system's with K - zeta^2 I. At a point stable with the shift the u-system is
+    # symplectic and stable, so max|mu| = e^(-2 pi zeta) to round-off; elsewhere the
+    # adiabatic method matches the splitting method (which uses the same reduction, with
+    # its own, much smaller, error ~4e-8) within the rule's tolerance, and DOP853 with the
+    # damping integrated directly in the paper's state (no reduction) at one point.
+    zeta = 0.05
+    for modes in ((2, 1), (8, 4)):
+        stiffness = _stiffness(modes, damping=ModalDamping(zeta))
+        points = [(150.0, 1.0), (120.0, 0.4266666666666667), (90.0, 2.0), (40.0, 3.0)]
+        adiabatic = _max_mu(stiffness, points)
+        splitting = _max_mu(stiffness, points, SPLITTING)
+        assert np.allclose(adiabatic, splitting, rtol=RULE_TOLERANCE, atol=0.0)
+        assert adiabatic.max() > 1.0 + EPS  # a damped point still unstable is compared
+        floor = math.exp(-2 * math.pi * zeta)
+        at_floor = np.abs(splitting / floor - 1) < 1e-9
+        assert at_floor.sum() >= 2
+        assert np.abs(adiabatic[at_floor] / floor - 1).max() <= ROUND_OFF
+    wing = baseline(damping=ModalDamping(zeta))
+    condition = FlightCondition(150.0, 0.85, 120.0)
+    expected = reference_max_multiplier(PeriodicStiffness(wing, 120.0), condition)
+    assert _max_mu(PeriodicStiffness(wing, 120.0), [(150.0, 0.85)])[0] == pytest.approx(
+        expected, rel=RULE_TOLERANCE
+    )
+
+
+@pytest.mark.parametrize("modes", [(2, 1), (8, 4)], ids=["2+1", "8+4"])
+def test_agrees_with_the_splitting_method_at_random_points(modes):
+    # 30 seeded random points of the Theta = 120 deg mesh's range: same verdicts, and max|mu|
+    # within the rule's tolerance (the largest difference measured over the prototype's
+    # 61,302 column points was 1.5e-5 relative at 12 + 10, 9.0e-6 at 8 + 4)
+    rng = np.random.default_rng(2024)
+    strokes, ratios = rng.uniform(0.0, 180.0, 30), rng.uniform(0.0, 4.0, 30)
+    stiffness = _stiffness(modes)
+    adiabatic = max_multipliers(stiffness, strokes, ratios, ADIABATIC)[0]
+    splitting = max_multipliers(stiffness, strokes, ratios, SPLITTING)[0]
+    assert np.array_equal(adiabatic > 1 + EPS, splitting > 1 + EPS)
+    assert np.allclose(adiabatic, splitting, rtol=RULE_TOLERANCE, atol=0.0)
+    assert 3 <= (splitting > 1 + EPS).sum() <= 27  # both verdicts are represented
+
+
+def test_reduced_chain_through_both_methods():
+    # the MuJoCo chain (N = 20) reduced onto its lowest modes with static corrections
+    # (mjcf.reduced, 17 dof) as a FrameRateStiffness: another tabulated K(tau), whose drive
+    # has a second harmonic 5e-2 of the first (Eq. 36: 5e-3), so the rule, fitted on Eq. 36,
+    # is less accurate there: against the splitting method (itself within 1e-13 of DOP853
+    # at these points) measured 2.2e-5 at (150, 1.0), 1.5e-5 at (150, 0.85), round-off at
+    # the stable points: tolerance 5e-5. At (120, 0.43) the chain diverges (max|mu| ~ 9e5)
+    # and the error is one of the growth exponent: measured 1.6e-4 of ln max|mu|, checked
+    # to 1e-3. The (150, 1.0) point also needs the validity bump: at the rule's N = 32 an
+    # eliminated mode is too soft for the drive, N = 40 is used.
+    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.modal.frame_stiffness import FrameRateStiffness
+
+    wing = baseline()
+    stiffness = FrameRateStiffness(chain_modes(wing, 20).reduced(), wing.kinematics, 120.0)
+    points = [(150.0, 1.0), (150.0, 0.85), (90.0, 2.0), (30.0, 3.5), (120.0, 2.3), (120.0, 0.43)]
+    adiabatic = _max_mu(stiffness, points)
+    splitting = _max_mu(stiffness, points, SPLITTING)
+    assert np.array_equal(adiabatic > 1 + EPS, splitting > 1 + EPS)
+    assert np.allclose(adiabatic[:-1], splitting[:-1], rtol=5e-5, atol=ROUND_OFF)
+    assert math.log(adiabatic[-1]) == pytest.approx(math.log(splitting[-1]), rel=1e-3)
+    assert splitting[-1] > 1e5 and splitting[:2].min() > 2.0  # the points are as described
+
+
+def test_damping_matrix_is_refused_by_the_method_and_routed_to_splitting():
+    from flapwing.modal.damping import MatrixDamping
+    from flapwing.modal.errors import ParameterError
+
+    damping = MatrixDamping(((0.01, 0, 0), (0, 0.02, 0.005), (0, 0.005, 0.03)))
+    stiffness = PeriodicStiffness(replace(baseline(), damping=damping), 120.0)
+    with pytest.raises(ParameterError):
+        AdiabaticMethod(stiffness)
+    chosen = max_multipliers(stiffness, [150.0], [0.85], ADIABATIC)[0]
+    assert chosen == pytest.approx(max_multipliers(stiffness, [150.0], [0.85], SPLITTING)[0])
