@@ -106,7 +106,9 @@ def _plan(args):
     if plan.reuse_references is not None and not plan.reuse_references.is_dir():
         raise ParameterError("--reuse-references", str(plan.reuse_references), "is not a folder")
     if len(set(plan.mode_sets)) != len(plan.mode_sets):
-        raise ParameterError("--modes", args.modes, "lists a mode set twice")
+        raise ParameterError(
+            "--modes", " ".join(f"{a},{b}" for a, b in args.modes), "lists a mode set twice"
+        )
     return plan
 
 
