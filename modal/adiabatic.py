@@ -54,7 +54,7 @@ SIGNIFICANT_HARMONIC = 1e-4  # relative amplitude of a drive harmonic that still
 KAPPA = 3.0
 ELIMINATION_SAMPLES = 14  # E(tau) fitted by 13 trigonometric functions (harmonics 0..6)
 RECHECK_BAND, RECHECK_SHIFT = 0.25, 8
-CHUNK = 256  # points per setup chunk inside a kernel call
+CHUNK = 256  # points per set-up inside one evaluate call (its memory, see evaluate)
 
 
 def _candidate(steps: float) -> int:
@@ -277,6 +277,15 @@ class AdiabaticMethod:
             integration error from the elimination's (docs/floquet_method.md, section 6).
         """
         table = self.schedule(int(steps))
+        phi, s2 = np.asarray(phi, dtype=float), np.asarray(s2, dtype=float)
+        out = np.empty(phi.size)
+        # the set-up holds (points, terms, n, n) doubles: 85 MB for 256 points at 24 + 24 modes
+        for start in range(0, phi.size, CHUNK):
+            part = slice(start, start + CHUNK)
+            out[part] = self._evaluate_chunk(table, phi[part], s2[part], cutoff)
+        return out
+
+    def _evaluate_chunk(self, table: Schedule, phi, s2, cutoff) -> np.ndarray:
         coefficients, flows, sizes, counts = self._setup(table, phi, s2, cutoff)
         out = np.where(sizes == -1, -1.0, np.nan)
         for nr, count in {(int(a), int(b)) for a, b in zip(sizes, counts) if a > 0}:
