@@ -414,7 +414,15 @@ class ReferenceCache:
         return None if entry is None else entry["max_mu"]
 
     def add(self, key: str, entry: dict) -> None:
-        """Store one reference and rewrite the file atomically."""
+        """Store one reference and rewrite the file atomically.
+
+        Parameters
+        ----------
+        key : str
+            "Phi,s" (%.10g each).
+        entry : dict
+            {"max_mu": max|mu| over 2 pi, "seconds": its DOP853 time}.
+        """
         self.values[key] = entry
         write_json_atomic(
             self.path,
