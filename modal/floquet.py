@@ -148,7 +148,7 @@ def _evaluate_in_pool(method: AdiabaticMethod, steps, phi, s2, indices) -> np.nd
     """The points ``indices`` at their step counts, in chunks on the thread pool."""
     result = np.empty(indices.size)
     jobs = []
-    chunk = min(_ADIABATIC_CHUNK, max(kernels.LANES, _SETUP_BYTES // method.setup_bytes_per_point))
+    chunk = min(_ADIABATIC_CHUNK, method.chunk_points)
     for count in np.unique(steps[indices]):
         chosen = np.flatnonzero(steps[indices] == count)
         method.schedule(int(count))  # built here, not in the threads
@@ -170,7 +170,6 @@ METHODS = {"adiabatic": _adiabatic, "splitting": _splitting}
 # one AdiabaticMethod (drive terms, schedules) per stiffness, alive as long as the stiffness
 _ADIABATIC: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _ADIABATIC_CHUNK = 1024  # points per kernel call of the adiabatic method
-_SETUP_BYTES = 64 * 2**20  # at most, per kernel call: the per-point matrices of the setup
 
 
 def _run_jobs(run, jobs) -> None:

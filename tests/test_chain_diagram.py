@@ -48,10 +48,11 @@ def test_chain_diagram_extrapolates_each_point_and_resumes(tmp_path):
     by_segments = first.arrays["max_multiplier_by_segments"]
     assert by_segments.shape == (3, 5, 4)
     assert list(first.arrays["segments"]) == [10, 20, 40]
-    # each point is the Richardson limit of its own three values (order observed or 1)
+    # each point is the Richardson limit of its own three growths ln max|mu| (order observed
+    # or 1; validation.chain_diagram.extrapolate), recomputed here from the per-N values
     for index in [(0, 0), (2, 3), (4, 1)]:
-        column = by_segments[(slice(None), *index)]
-        limit = max(1.0, richardson(list(column), 1.0)[0])
+        column = np.log(np.maximum(by_segments[(slice(None), *index)], 1.0))
+        limit = np.exp(max(0.0, richardson(list(column), 1.0)[0]))
         assert first.max_multiplier[index] == pytest.approx(limit, rel=1e-14)
     assert (by_segments > 1.0 + 1e-5).any() and (by_segments < 1.0 + 1e-10).any()  # both verdicts
     # a rerun reuses the three finished per-N diagrams

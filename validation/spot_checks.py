@@ -248,7 +248,9 @@ def checked_points(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, firs
     ]
 
 
-def stepped(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, first_values) -> list:
+def time_stepped_points(
+    strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, first_values
+) -> list:
     """The points run through MuJoCo's time-stepped map and the rollouts.
 
     Parameters
@@ -308,7 +310,7 @@ def spot_items(
                 )
             )
     first = segments[0]
-    for row, column in stepped(strokes, ratios, plan, first_values):
+    for row, column in time_stepped_points(strokes, ratios, plan, first_values):
         phi, s = float(strokes[column]), float(ratios[row])
         for h in STEP_LADDER:
             items.append(
@@ -413,7 +415,7 @@ def compare(
         by_segments[str(n)] = summarise(rows)
     stepped = []
     first = segments[0]
-    for row, column in stepped(strokes, ratios, plan, first_values):
+    for row, column in time_stepped_points(strokes, ratios, plan, first_values):
         phi, s = float(strokes[column]), float(ratios[row])
         values = [
             _value(results, spot_key(f"stepped-h{h:g}", theta, phi, s, first, tag))
