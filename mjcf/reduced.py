@@ -34,10 +34,15 @@ from .continuous import identify
 from .damping import require_undamped
 
 CORIOLIS_TOLERANCE = 1e-8  # relative to the elastic stiffness: the thin-plate sections have none
-# Measured at N = 40, feathering point (150 deg, 0.85, 120 deg), against the unreduced map:
-# the 48 lowest modes alone leave 7.5e-4; 8 modes + 16 static corrections (24 in all) 1.8e-6.
-RETAINED_MODES = 8
-RITZ_TOLERANCE = 1e-6  # singular values fall ~10x per direction: 13-14 directions at N = 20-80
+# Measured against the unreduced map at N = 20 (whole chain, 4th-order Magnus): at the
+# feathering point (150 deg, 0.85, 120 deg) the 48 lowest modes alone leave 7.5e-4 (N = 40),
+# 8 modes + static corrections at 1e-6 (17 in all) 2.2e-6. The paper-check spot checks found
+# that basis 1.1e-2 off at (54 deg, 0.233, 60 deg) and 1.2e-3 at (132 deg, 0.667, 120 deg),
+# where low s puts more modes within the drive's reach: 12 modes + corrections at 1e-9 (31)
+# leave 3.7e-5 and 1.5e-7 there, 16 + 1e-9 (37) 7.1e-7 and 4.4e-9. A 121 x 121 chain
+# diagram (N = 20/40/80) costs 16, 62 and 103 s with the three bases.
+RETAINED_MODES = 16
+RITZ_TOLERANCE = 1e-9  # of the largest singular value of the static corrections
 
 
 @dataclass(frozen=True)
