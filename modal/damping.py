@@ -17,7 +17,11 @@ import numpy as np
 from .errors import ParameterError
 from .quantities import MODAL_DAMPING
 
-MAX_ENTRY = 1e3  # a damping matrix entry; the baseline's 2 zeta M at zeta = 0.1 is ~0.02
+# Largest entry of a damping matrix: it refuses overflow-scale input, not physics. The
+# chain's stiffness-proportional damping exported to 12 bending modes (validate's damped case)
+# reaches 4.8e3, since mode k's entry grows as beta (lambda_k R)^4 s^2; 24 modes at the
+# largest allowed s stay below 1e9.
+MAX_ENTRY = 1e9
 
 
 @dataclass(frozen=True)
@@ -60,7 +64,7 @@ class MatrixDamping:
     ----------
     matrix : tuple of tuple of float
         C-hat, (N_gamma + N_w) square, over m_0 R^3 omega: symmetric (to 1e-10 relative),
-        positive semi-definite, entries finite and within +-1e3.
+        positive semi-definite, entries finite and within +-MAX_ENTRY (1e9).
 
     Raises
     ------

@@ -101,3 +101,32 @@ def test_diagram_command_with_the_chain_model(tmp_path):
     assert metadata["model"] == "chain" and metadata["segments"] == [10, 20, 40]
     with np.load(out / "diagram.npz") as data:
         assert data["max_multiplier_by_segments"].shape == (3, 5, 5)
+
+
+@pytest.mark.concurrency
+def test_chain_diagram_on_a_local_cluster_is_bit_identical(tmp_path):
+    # the per-N sweeps' blocks on a real Dask LocalCluster (two worker processes) give the
+    # local result bit for bit: the blocks are the same kernel calls on the same reduced chain
+    from dask.distributed import LocalCluster
+    from flapwing.validation.cluster import dask_runner
+
+    strokes, ratios = np.linspace(100.0, 180.0, 5), np.linspace(0.6, 1.4, 6)
+    local = compute_chain_diagram(
+        baseline(), 120.0, (10, 20, 40), tmp_path / "local", strokes, ratios
+    )
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        remote = compute_chain_diagram(
+            baseline(),
+            120.0,
+            (10, 20, 40),
+            tmp_path / "cluster",
+            strokes,
+            ratios,
+            runner=dask_runner(cluster.scheduler_address),
+        )
+    np.testing.assert_array_equal(remote.max_multiplier, local.max_multiplier)
+    for name in ("max_multiplier_by_segments", "observed_order"):
+        np.testing.assert_array_equal(remote.arrays[name], local.arrays[name])
+    assert (local.arrays["max_multiplier_by_segments"] > 1.0 + 1e-5).any()

@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 from flapwing.modal.config import load_wing, wing_from_mapping
 from flapwing.modal.damping import MatrixDamping, ModalDamping
@@ -132,3 +133,17 @@ def test_hawkmoth_example_runs_and_matches_reference():
     value = floquet(wing, condition).max_multiplier
     reference = reference_max_multiplier(PeriodicStiffness(wing, 120.0), condition)
     assert np.isfinite(value) and value == pytest.approx(reference, rel=1e-7)
+
+
+def test_exported_joint_damping_of_twelve_bending_modes_is_accepted():
+    # validate's damped case exports the chain's stiffness-proportional damping to the modal
+    # ladder; at 12 bending modes the last diagonal entry is 4.8e3 (beta (lambda_12 R)^4 s^2),
+    # which an earlier entry bound of 1e3 refused with exit 2 in the full validation
+    from dataclasses import replace
+
+    from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+
+    wing = baseline(bending_modes=12, torsion_modes=0)
+    damping = equivalent_modal_damping(wing, 0.873, damping_ratio_to_beta(0.02, 0.873))
+    assert np.abs(damping.as_array()).max() > 1e3
+    assert replace(wing, damping=damping).damping is damping
