@@ -65,7 +65,11 @@ def max_multipliers(
         Flattened: max|mu| per point (Eq. 42) and the steps over the integrated period.
     """
     method = settings.method if stiffness.damping_matrix is None else "splitting"
-    values, steps = METHODS[method](stiffness, flap_strokes_deg, ratios, settings)
+    # one BLAS thread throughout, the set-up of the drive terms included: a threaded SVD
+    # rounds differently, which moved a reduced chain's diagram by 1.5e-9 between this
+    # process and a Dask worker (whose BLAS has one thread); the sweep is bit-identical so
+    with threadpool_limits(limits=1, user_api="blas"):
+        values, steps = METHODS[method](stiffness, flap_strokes_deg, ratios, settings)
     return stiffness.to_flap_period(values), steps
 
 
