@@ -225,9 +225,11 @@ def test_agrees_with_the_splitting_method_at_random_points(modes):
 
 
 def test_reduced_chain_through_both_methods():
-    # the MuJoCo chain (N = 20) reduced onto its lowest modes with static corrections
-    # (mjcf.reduced, 17 dof) as a FrameRateStiffness: another tabulated K(tau), whose drive
-    # has a second harmonic 5e-2 of the first (Eq. 36: 5e-3), so the rule, fitted on Eq. 36,
+    # the MuJoCo chain (N = 20) reduced onto its 8 lowest modes with static corrections to
+    # 1e-6 (17 dof; the diagrams' default basis has 37 and makes the splitting reference take
+    # 140 s, while the paper-check spot checks test that one) as a FrameRateStiffness:
+    # another tabulated K(tau), whose drive has a second harmonic 5e-2 of the first (Eq. 36:
+    # 5e-3), so the rule, fitted on Eq. 36,
     # is less accurate there: against the splitting method (itself within 1e-13 of DOP853
     # at these points) measured 2.2e-5 at (150, 1.0), 1.5e-5 at (150, 0.85), round-off at
     # the stable points: tolerance 5e-5. At (120, 0.43) the chain diverges (max|mu| ~ 9e5)
@@ -238,7 +240,8 @@ def test_reduced_chain_through_both_methods():
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 
     wing = baseline()
-    stiffness = FrameRateStiffness(chain_modes(wing, 20).reduced(), wing.kinematics, 120.0)
+    reduced = chain_modes(wing, 20).reduced(modes=8, ritz_tolerance=1e-6)
+    stiffness = FrameRateStiffness(reduced, wing.kinematics, 120.0)
     points = [(150.0, 1.0), (150.0, 0.85), (90.0, 2.0), (30.0, 3.5), (120.0, 2.3), (120.0, 0.43)]
     adiabatic = _max_mu(stiffness, points)
     splitting = _max_mu(stiffness, points, SPLITTING)
