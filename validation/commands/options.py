@@ -52,14 +52,34 @@ def modes(text: str) -> tuple[int, int]:
     return bending, torsion
 
 
-def segment_ladder(text: str, minimum: int = 2) -> tuple[int, ...]:
-    """--segments 20,40,80: N values doubling at each step (for Richardson in N)."""
+def comma_separated(text: str, field: str, kind, noun: str, example: str) -> tuple:
+    """Values of ``kind`` from "a,b,c"; a malformed list is one ParameterError naming the field.
+
+    Parameters
+    ----------
+    text : str
+    field : str
+        The option, e.g. "--segments".
+    kind : callable
+        int or float.
+    noun, example : str
+        For the message: "must be comma-separated <noun>, e.g. <example>".
+
+    Returns
+    -------
+    tuple
+    """
     try:
-        segments = tuple(int(n) for n in text.split(","))
+        return tuple(kind(part) for part in text.split(","))
     except ValueError:
         raise ParameterError(
-            "--segments", text, "must be comma-separated integers, e.g. 20,40,80"
+            field, text, f"must be comma-separated {noun}, e.g. {example}"
         ) from None
+
+
+def segment_ladder(text: str, minimum: int = 2) -> tuple[int, ...]:
+    """--segments 20,40,80: N values doubling at each step (for Richardson in N)."""
+    segments = comma_separated(text, "--segments", int, "integers", "20,40,80")
     for count in segments:
         qty.SEGMENTS(count, "--segments")
     if len(segments) < minimum or any(b != 2 * a for a, b in zip(segments, segments[1:])):

@@ -110,12 +110,7 @@ def thetas(text: str) -> tuple[float, ...]:
     ParameterError
         Malformed, out of range or repeated.
     """
-    try:
-        values = tuple(float(part) for part in text.split(","))
-    except ValueError:
-        raise ParameterError(
-            "--theta", text, "must be comma-separated numbers of degrees, e.g. 0,60,120,150"
-        ) from None
+    values = options.comma_separated(text, "--theta", float, "numbers of degrees", "0,60,120,150")
     values = tuple(qty.FEATHER_STROKE(v, "--theta") for v in values)
     if len(set(values)) != len(values):
         raise ParameterError("--theta", text, "each Theta may be given once")
@@ -141,12 +136,7 @@ def spot_counts(text: str, segments: tuple, points: int) -> tuple[int, ...]:
     ------
     ParameterError
     """
-    try:
-        counts = tuple(int(part) for part in text.split(","))
-    except ValueError:
-        raise ParameterError(
-            "--spot-points", text, "must be comma-separated integers, e.g. 100,10,2"
-        ) from None
+    counts = options.comma_separated(text, "--spot-points", int, "integers", "100,10,2")
     if len(counts) != len(segments):
         raise ParameterError(
             "--spot-points", text, f"needs one count per N of --segments ({len(segments)})"
