@@ -143,6 +143,19 @@ def _max_modulus(x, p, nr, reversible, buffers):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _propagate_identity(rows, terms, weights, gaps, coefficients, flows, nr):
+    """The state (x, p) of one point started from the identity, propagated over the schedule."""
+    m2 = 2 * nr
+    x = np.zeros((nr, m2))
+    p = np.zeros((nr, m2))
+    for i in range(nr):
+        x[i, i] = 1.0
+        p[i, nr + i] = 1.0
+    _propagate_single(rows, terms, weights, gaps, coefficients, flows, nr, x, p)
+    return x, p
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def propagate_group(rows, terms, weights, gaps, coefficients, flows, nr, reversible, out):
     """max|mu| of points of one retained size, 32 at a time in SIMD lanes.
 
@@ -207,14 +220,8 @@ def propagate_point(rows, terms, weights, gaps, coefficients, flows, nr, reversi
     float
         max|mu| over the integrated period (NaN: LAPACK failed).
     """
-    m2 = 2 * nr
-    x = np.zeros((nr, m2))
-    p = np.zeros((nr, m2))
-    for i in range(nr):
-        x[i, i] = 1.0
-        p[i, nr + i] = 1.0
-    _propagate_single(rows, terms, weights, gaps, coefficients, flows, nr, x, p)
-    return _max_modulus(x, p, nr, reversible, workspace(nr if reversible else m2))
+    x, p = _propagate_identity(rows, terms, weights, gaps, coefficients, flows, nr)
+    return _max_modulus(x, p, nr, reversible, workspace(nr if reversible else 2 * nr))
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -233,13 +240,8 @@ def fundamental_point(rows, terms, weights, gaps, coefficients, flows, nr):
     ndarray (2 nr, 2 nr)
         The same propagation as :func:`propagate_point`, before its eigenvalues.
     """
+    x, p = _propagate_identity(rows, terms, weights, gaps, coefficients, flows, nr)
     m2 = 2 * nr
-    x = np.zeros((nr, m2))
-    p = np.zeros((nr, m2))
-    for i in range(nr):
-        x[i, i] = 1.0
-        p[i, nr + i] = 1.0
-    _propagate_single(rows, terms, weights, gaps, coefficients, flows, nr, x, p)
     out = np.empty((m2, m2))
     out[:nr] = x
     out[nr:] = p
