@@ -14,7 +14,8 @@ with Lambda the squared nonrotating frequencies at s = 1: exactly the structure 
 mass-normalised coordinates, so the modal model's Floquet kernels run it. The Coriolis
 matrices vanish for the thin-plate sections of the chain (I_z = I_x + I_y; measured below
 1e-9 of the stiffness, checked when reducing). The basis is set by RETAINED_MODES and the
-singular-value tolerance RITZ_TOLERANCE; the truncation error is measured against the
+singular-value tolerance RITZ_TOLERANCE (the whole chain where that basis would be most of it,
+WHOLE_CHAIN_FRACTION); the truncation error is measured against the
 unreduced continuous-time map at spot checks (validation/chain_diagram.py).
 """
 
@@ -43,6 +44,13 @@ CORIOLIS_TOLERANCE = 1e-8  # relative to the elastic stiffness: the thin-plate s
 # diagram (N = 20/40/80) costs 16, 62 and 103 s with the three bases.
 RETAINED_MODES = 16
 RITZ_TOLERANCE = 1e-9  # of the largest singular value of the static corrections
+# A basis of more than this fraction of the chain's 2N coordinates is replaced by the whole
+# chain: at N = 20 the basis above is 37 of 40, and it saves (40/37)^3 = 1.26x of the kernel's
+# n^3 while the truncation reaches 95 % at s = 0.033 (max|mu| = 3.3e160), 0.75 % at s = 0.3 and
+# 4.7e-7 at s = 0.5 (Phi = 150 deg, Theta = 150 deg; the low-s modes lie within the drive's
+# reach and the growth multiplies any error of the exponent). At N = 40 (38 of 80) the
+# reduction saves 9x and is kept.
+WHOLE_CHAIN_FRACTION = 0.75
 
 
 @dataclass(frozen=True)
@@ -83,7 +91,9 @@ class ChainModes:
         Returns
         -------
         FrameRateSystem
-            At s = 1, M = I, K_e diagonal (the basis re-diagonalised), undamped.
+            At s = 1, M = I, K_e diagonal (the basis re-diagonalised), undamped; the whole
+            chain in its modal coordinates if the basis would hold more than
+            WHOLE_CHAIN_FRACTION of its coordinates.
         """
         count = min(
             qty.Quantity("reduced chain modes", 1, 1000, integer=True)(modes, "modes"),
@@ -92,6 +102,8 @@ class ChainModes:
         basis = self.shapes[:, :count]
         if ritz_tolerance is not None:
             basis = np.hstack([basis, self.static_corrections(count, ritz_tolerance)])
+        if basis.shape[1] > WHOLE_CHAIN_FRACTION * self.shapes.shape[1]:
+            basis = self.shapes
         system = self.system
         stiffness, mass = basis.T @ system.elastic_stiffness @ basis, basis.T @ system.mass @ basis
         values, vectors = scipy.linalg.eigh(stiffness, mass)

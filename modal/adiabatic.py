@@ -23,6 +23,15 @@ whose eliminated modes are not stiff against the drive (lam_f < KAPPA sum_j max|
 the next step count. Weakly unstable results (1e-5 < mu - 1 < RECHECK_BAND) are recomputed
 with RECHECK_SHIFT more steps per pi and the smaller value kept: that removes the weak
 remaining alias of the first kind, whose position moves with N while a true tongue's does not.
+The rule's error in max|mu| grows with the growth itself (an error in the exponent sigma is a
+relative error sigma times larger in exp(sigma)): the reduced chain at s = 0.033 has
+max|mu| = 3.3e160, which 32 steps per pi give 4.2 times too large. So every point with
+max|mu| (over 2 pi) at or above the stiffness's ``refine_above`` (100 for Eq. 36, where the rule
+was verified; 1.25 for the reduced chain) is a posteriori refined: its steps are doubled until
+the Richardson estimate of the order-6 scheme, |mu_2N - mu_N| / (2^6 - 1) / mu_2N, is at most
+REFINE_TOLERANCE (the rule's own target), the finer value kept; a point still above it at
+MAX_REFINED_STEPS keeps that value and its steps are stored negated (docs/floquet_method.md,
+section 7).
 
 The exact reductions of modal.floquet carry over: the paper's 2 zeta I as the shift
 -zeta^2 I in Kbar, pi-periodicity, and at an even K(tau) (Theta = 0) half a period with the
@@ -42,7 +51,7 @@ from . import adiabatic_kernels as kernels
 from .adiabatic_setup import REFUSED, setup_points
 from .drive_terms import DriveTerms, drive_terms
 from .errors import ParameterError
-from .splitting import schedule
+from .splitting import ORDER, schedule
 
 # steps per pi (scaled by T / pi for a 2 pi period); even, so half periods are whole steps
 STEP_CANDIDATES = (12, 16, 20, 24, 28, 32, 40, 48, 56, 64, 80, 96, 128, 160, 192, 256)
@@ -55,6 +64,8 @@ SIGNIFICANT_HARMONIC = 1e-4  # relative amplitude of a drive harmonic that still
 KAPPA = 3.0
 ELIMINATION_SAMPLES = 14  # E(tau) fitted by 13 trigonometric functions (harmonics 0..6)
 RECHECK_BAND, RECHECK_SHIFT = 0.25, 8
+REFINE_TOLERANCE = 1e-5  # relative, on max|mu| over 2 pi: the rule's own target
+MAX_REFINED_STEPS = 4096  # over T: 2^7 x the rule's 32 at Phi = 180 deg
 SETUP_BYTES = 64 * 2**20  # at most, per set-up: the per-point matrices (chunk_points)
 
 
@@ -324,7 +335,7 @@ class AdiabaticMethod:
 
 
 def adiabatic_max_multipliers(method: AdiabaticMethod, flap_strokes_deg, ratios, run_chunks):
-    """max|mu| over the integrated period and steps at every point: rule, bumps, re-check.
+    """max|mu| over the integrated period and steps at every point: rule, bumps, re-checks.
 
     Parameters
     ----------
@@ -338,7 +349,8 @@ def adiabatic_max_multipliers(method: AdiabaticMethod, flap_strokes_deg, ratios,
     Returns
     -------
     values, steps : ndarray
-        max|mu| over T (not yet 2 pi) and the steps over T of each point.
+        max|mu| over T (not yet 2 pi) and the steps over T of each point, negated where the
+        refinement reached MAX_REFINED_STEPS without meeting REFINE_TOLERANCE.
     """
     phi = np.radians(np.asarray(flap_strokes_deg, dtype=float)).ravel()
     s2 = (np.asarray(ratios, dtype=float) ** 2).ravel()
@@ -355,4 +367,25 @@ def adiabatic_max_multipliers(method: AdiabaticMethod, flap_strokes_deg, ratios,
         shifted[weak] += int(RECHECK_SHIFT * method.terms.period / math.pi)
         again = run_chunks(method, shifted, phi, s2, weak)
         values[weak] = np.where(again > 0, np.minimum(values[weak], again), values[weak])
+    _refine_deep(method, values, steps, phi, s2, run_chunks)
     return values, steps
+
+
+def _refine_deep(method: AdiabaticMethod, values, steps, phi, s2, run_chunks) -> None:
+    """Double the steps of strongly unstable points until max|mu| converges (in place)."""
+    to_flap_period = method.stiffness.to_flap_period
+    deep = np.flatnonzero(to_flap_period(values) >= method.stiffness.refine_above)
+    while deep.size:
+        doubled = steps.copy()
+        doubled[deep] *= 2
+        again = run_chunks(method, doubled, phi, s2, deep)
+        # more steps retain more modes, so a refusal (-1) is not expected; it keeps refining
+        refused = again < 0
+        again = np.where(refused, values[deep], again)
+        finer, coarser = to_flap_period(again), to_flap_period(values[deep])
+        estimate = np.abs(finer - coarser) / (2**ORDER - 1) / finer
+        values[deep], steps[deep] = again, doubled[deep]
+        done = (estimate <= REFINE_TOLERANCE) & ~refused  # False for NaN: it ends capped
+        capped = ~done & (2 * steps[deep] > MAX_REFINED_STEPS)
+        steps[deep[capped]] *= -1
+        deep = deep[~done & ~capped]

@@ -36,7 +36,9 @@ from .wing import WingDefinition
 PAPER_GRID = 601  # points per side in all the paper's diagrams
 PAPER_MAX_STROKE = 180.0  # deg
 PAPER_MAX_RATIO = 4.0  # omega_w1/omega
-FORMAT_VERSION = 1
+# 2: strongly unstable points refined a posteriori (modal.adiabatic); a version-1 checkpoint
+# would mix two kernels and is refused
+FORMAT_VERSION = 2
 CHECKPOINT_SECONDS = 10.0
 POINTS_PER_BLOCK = 8192  # a block is whole rows of about this many points
 _CORE_ARRAYS = ("flap_strokes_deg", "ratios", "max_multiplier", "steps", "metadata_json")
@@ -53,7 +55,9 @@ class StabilityDiagram:
     max_multiplier : ndarray, shape (rows, columns)
         max|mu| over 2 pi (Eq. 42).
     steps : ndarray
-        Integration steps per point (0 where a diagram is derived, e.g. extrapolated).
+        Integration steps per point (0 where a diagram is derived, e.g. extrapolated),
+        negated where the adiabatic refinement reached its cap unconverged (modal.adiabatic;
+        counted in metadata ``refinement_capped_points``).
     metadata : dict
         Every input, JSON-serialisable (also the .json sidecar).
     arrays : dict of ndarray
@@ -430,6 +434,7 @@ def sweep_diagram(
         **metadata,
         "elapsed_seconds": time.perf_counter() - started,
         "resumed_rows": resumed,
+        "refinement_capped_points": int((steps < 0).sum()),
     }
     return StabilityDiagram(flap_strokes_deg, ratios, max_multiplier, steps, metadata)
 

@@ -87,6 +87,11 @@ class TabulatedStiffness:
     strain: np.ndarray
     zeta: float = 0.0
     damping_matrix: np.ndarray | None = None
+    # max|mu| (over 2 pi) from which the adiabatic method refines a point a posteriori
+    # (modal.adiabatic): its a-priori step rule was fitted on Eq. (36) and verified up to
+    # max|mu| = 94 (8 + 4 modes, Theta = 120 deg: refining every point above 1.25 moved none
+    # by more than 5.4e-6); deeper points are refined
+    refine_above: float = 100.0
 
     def coefficient_terms(self, tau: np.ndarray):
         """Unweighted C0, C1, C2 at the times tau, each of shape (len(tau), n, n)."""

@@ -226,16 +226,15 @@ def test_agrees_with_the_splitting_method_at_random_points(modes):
 
 def test_reduced_chain_through_both_methods():
     # the MuJoCo chain (N = 20) reduced onto its 8 lowest modes with static corrections to
-    # 1e-6 (17 dof; the diagrams' default basis has 37 and makes the splitting reference take
-    # 140 s, while the paper-check spot checks test that one) as a FrameRateStiffness:
-    # another tabulated K(tau), whose drive has a second harmonic 5e-2 of the first (Eq. 36:
-    # 5e-3), so the rule, fitted on Eq. 36,
-    # is less accurate there: against the splitting method (itself within 1e-13 of DOP853
-    # at these points) measured 2.2e-5 at (150, 1.0), 1.5e-5 at (150, 0.85), round-off at
-    # the stable points: tolerance 5e-5. At (120, 0.43) the chain diverges (max|mu| ~ 9e5)
-    # and the error is one of the growth exponent: measured 1.6e-4 of ln max|mu|, checked
-    # to 1e-3. The (150, 1.0) point also needs the validity bump: at the rule's N = 32 an
-    # eliminated mode is too soft for the drive, N = 40 is used.
+    # 1e-6 (17 dof; the diagrams' default basis is the whole chain at N = 20 and makes the
+    # splitting reference take minutes, while the paper-check spot checks test that one) as
+    # a FrameRateStiffness: another tabulated K(tau), whose drive has a second harmonic 5e-2
+    # of the first (Eq. 36: 5e-3). The step rule, fitted on Eq. 36, was measured 2.2e-5 off
+    # at (150, 1.0) and 1.6e-4 of ln max|mu| at (120, 0.43), where the chain diverges
+    # (max|mu| ~ 9e5); the a posteriori refinement of every point above 1.25 brings them to
+    # its REFINE_TOLERANCE (1e-5): checked at RULE_TOLERANCE on max|mu| itself. The splitting
+    # reference is within 1e-13 of DOP853 at these points. The (150, 1.0) point also needs the
+    # validity bump: at the rule's N = 32 an eliminated mode is too soft for the drive.
     from flapwing.mjcf.reduced import chain_modes
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 
@@ -246,9 +245,61 @@ def test_reduced_chain_through_both_methods():
     adiabatic = _max_mu(stiffness, points)
     splitting = _max_mu(stiffness, points, SPLITTING)
     assert np.array_equal(adiabatic > 1 + EPS, splitting > 1 + EPS)
-    assert np.allclose(adiabatic[:-1], splitting[:-1], rtol=5e-5, atol=ROUND_OFF)
-    assert math.log(adiabatic[-1]) == pytest.approx(math.log(splitting[-1]), rel=1e-3)
+    assert np.allclose(adiabatic, splitting, rtol=RULE_TOLERANCE, atol=ROUND_OFF)
     assert splitting[-1] > 1e5 and splitting[:2].min() > 2.0  # the points are as described
+
+
+def test_deep_points_are_refined_until_the_growth_converges():
+    # the whole chain at N = 20 (the default basis there), Phi = 154.5 deg, s = 1/30,
+    # Theta = 150 deg: max|mu| = 3.3e160, the deepest spot check of the paper check. The
+    # rule's 32 steps per pi give 1.4e161 (4.2x); the refinement doubles to 512, measured
+    # 1.5e-7 from the unreduced map by 4th-order Magnus at 4096 steps (whose own change from
+    # 2048 is 4.8e-6, so its error is ~3e-7). Checked at 2e-5: the refinement's tolerance
+    # 1e-5 plus the reference's error, with room.
+    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.modal.frame_form import magnus_monodromy
+    from flapwing.modal.frame_stiffness import FrameRateStiffness
+
+    wing, (phi, s, theta) = baseline(), (154.5, 1.0 / 30.0, 150.0)
+    modes = chain_modes(wing, 20)
+    whole = modes.scaled(modes.system, s)
+    monodromy = magnus_monodromy(whole, FlightCondition(phi, s, theta), wing.kinematics, 4096)
+    reference = np.abs(np.linalg.eigvals(monodromy)).max()
+    stiffness = FrameRateStiffness(modes.reduced(), wing.kinematics, theta)
+    value, steps = max_multipliers(stiffness, [phi], [s])
+    assert reference == pytest.approx(3.3418e160, rel=1e-4)  # the point is as described
+    assert value[0] == pytest.approx(reference, rel=2e-5)
+    assert steps[0] == 512
+
+
+def test_refinement_that_reaches_its_cap_is_flagged(monkeypatch):
+    # a strongly unstable point of the reduced chain (max|mu| ~ 9e5 at (120, 0.43)) whose
+    # refinement may not double past its first step count: kept, with its steps negated
+    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.modal import adiabatic
+    from flapwing.modal.frame_stiffness import FrameRateStiffness
+
+    wing = baseline()
+    reduced = chain_modes(wing, 20).reduced(modes=8, ritz_tolerance=1e-6)
+    method = AdiabaticMethod(FrameRateStiffness(reduced, wing.kinematics, 120.0))
+    monkeypatch.setattr(adiabatic, "MAX_REFINED_STEPS", 1)  # one doubling, then the cap
+    values, capped = adiabatic_max_multipliers(method, [120.0], [0.43], _serial)
+    assert capped[0] < 0 and method.stiffness.to_flap_period(values)[0] > 1e5
+    monkeypatch.setattr(adiabatic, "MAX_REFINED_STEPS", 4096)
+    _, steps = adiabatic_max_multipliers(method, [120.0], [0.43], _serial)
+    assert steps[0] > -capped[0]  # converged, unflagged, at more steps
+
+
+def test_modal_points_within_the_verified_range_keep_the_rule():
+    # Eq. (36) at 8 + 4 modes: the rule was verified up to max|mu| = 94 (modal.stiffness,
+    # refine_above = 100), so an unstable point below it keeps the rule's steps (the
+    # re-check of weak points aside: max|mu| = 7.08 here, above its band)
+    stiffness = _stiffness((8, 4))
+    value, steps = max_multipliers(stiffness, [150.0], [1.0])
+    method = AdiabaticMethod(stiffness)
+    assert 1.25 < value[0] < stiffness.refine_above
+    assert steps[0] >= method.steps_for(np.array([150.0]))[0]  # the rule, or its validity bump
+    assert steps[0] < 2 * method.steps_for(np.array([150.0]))[0]
 
 
 def test_damping_matrix_is_refused_by_the_method_and_routed_to_splitting():

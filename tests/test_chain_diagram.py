@@ -29,12 +29,24 @@ def test_drive_terms_reproduce_every_identified_chain(segments, theta):
     stiffness = FrameRateStiffness(reduced, baseline().kinematics, theta, 180.0)
     terms = drive_terms(stiffness)
     assert terms.matrices.shape[0] == (1 if theta == 0.0 else 5)  # as Eq. (36): see docstring
+    assert reduced.mass.shape[0] < 0.75 * 2 * segments  # reduced, not the whole chain
+
+
+def test_a_basis_of_most_of_the_chain_is_the_whole_chain():
+    # mjcf.reduced.WHOLE_CHAIN_FRACTION: at N = 20 the 16 modes and their static corrections
+    # would be 37 of the 40 coordinates; the whole chain is used, in its modal coordinates
+    # (K_e diagonal: the squared nonrotating frequencies, to round-off of the eigensolver)
+    modes = chain_modes(baseline(), 20)
+    whole = modes.reduced()
+    assert whole.mass.shape[0] == 40
+    np.testing.assert_allclose(np.sqrt(np.diag(whole.elastic_stiffness)), modes.frequencies, 1e-9)
+    assert modes.reduced(modes=8, ritz_tolerance=1e-6).mass.shape[0] == 17  # a true reduction
 
 
 def test_reduced_chain_point_equals_the_unreduced_map():
-    # the feathering validation point at N = 20: the reduced chain through the adiabatic kernel
-    # against the unreduced continuous-time map (4th-order Magnus, 128 steps; its own error
-    # estimate there is ~3e-5 relative); mjcf.reduced measured 1.8e-6 for the truncation
+    # the feathering validation point at N = 20: the chain's default basis (there the whole
+    # chain, mjcf.reduced) through the adiabatic kernel against the continuous-time map by
+    # 4th-order Magnus at 128 steps, whose own error estimate there is ~3e-5 relative
     condition = FlightCondition(150.0, 0.85, 120.0)
     full = chain_floquet(baseline(), condition, segments=20, method="continuous")
     reduced = chain_floquet(baseline(), condition, segments=20, method="reduced")

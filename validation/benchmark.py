@@ -599,7 +599,7 @@ def benchmark_case(plan: BenchmarkPlan, modes, out: Path) -> dict:
         "adiabatic": {
             **processes,
             "unstable_fraction": float(diagram.unstable.mean()),
-            "mean_steps_per_period_of_K": float(diagram.steps.mean()),
+            "mean_steps_per_period_of_K": float(np.abs(diagram.steps).mean()),
             "diagram": str(path.relative_to(out)),
         },
         "splitting": time_splitting(plan, stiffness, diagram, modes),

@@ -20,7 +20,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from flapwing.mjcf.reduced import RETAINED_MODES, RITZ_TOLERANCE, chain_modes
+from flapwing.mjcf.reduced import (
+    RETAINED_MODES,
+    RITZ_TOLERANCE,
+    WHOLE_CHAIN_FRACTION,
+    chain_modes,
+)
 from flapwing.modal.conditions import SolverSettings
 from flapwing.modal.diagram import (
     FORMAT_VERSION,
@@ -69,6 +74,7 @@ def chain_metadata(
         "reduction": {
             "retained_modes": RETAINED_MODES,
             "ritz_tolerance": RITZ_TOLERANCE,
+            "whole_chain_fraction": WHOLE_CHAIN_FRACTION,
             "size": None,
         },
         "flap_strokes_deg": {
@@ -237,7 +243,7 @@ def compute_chain_diagram(
         **{
             k: v
             for k, v in diagrams[-1].metadata.items()
-            if k not in ("segments", "elapsed_seconds", "resumed_rows")
+            if k not in ("segments", "elapsed_seconds", "resumed_rows", "refinement_capped_points")
         },
         "segments": list(segments),
         "extrapolation": {
@@ -246,6 +252,7 @@ def compute_chain_diagram(
             "observed_fraction": float(np.isfinite(order).mean()),
         },
         "elapsed_seconds": sum(d.metadata.get("elapsed_seconds", 0.0) for d in diagrams),
+        "refinement_capped_points": sum(int((np.asarray(d.steps) < 0).sum()) for d in diagrams),
     }
     arrays = {
         "max_multiplier_by_segments": by_segments,

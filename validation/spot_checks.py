@@ -17,8 +17,8 @@ stiffness), the same chain is run unreduced:
 The first N checks the first ``count`` points of one seeded permutation of the mesh; the
 larger N (whose whole chains cost 10x and 70x more) check subsets of it chosen to be
 informative: unstable points of resolved growth and stable points, alternately, in sample
-order (:func:`informative_points`); the time-stepped map and the rollouts run at the first
-of those. Every value is a work item
+order (:func:`informative_points`), and at the second N also ``deep`` points of unresolved
+growth; the time-stepped map and the rollouts run at the first of those. Every value is a work item
 of validation/sweep.py whose key ends with a digest of what decides it (wing, Theta, the
 reduction, the Magnus rule), so a rerun computes only what is missing, locally or on Dask.
 """
@@ -34,7 +34,12 @@ from dataclasses import dataclass
 import numpy as np
 from flapwing.mjcf.chain import build_chain
 from flapwing.mjcf.continuous import identify
-from flapwing.mjcf.reduced import RETAINED_MODES, RITZ_TOLERANCE, modes_from_system
+from flapwing.mjcf.reduced import (
+    RETAINED_MODES,
+    RITZ_TOLERANCE,
+    WHOLE_CHAIN_FRACTION,
+    modes_from_system,
+)
 from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition
 from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS, magnus_monodromy
 from flapwing.modal.wing import WingDefinition
@@ -45,7 +50,9 @@ from .sweep import WorkItem, raise_recorded
 
 # The reference must be well inside the 1e-3 truncation target: a hundredth of it.
 MAGNUS_TOLERANCE = 1e-5
-MAX_MAGNUS_STEPS = 1024  # N = 80: ~8x the 128-step cost; deeper points are flagged, not refined
+# 1024 left the deepest N = 20 points (max|mu| ~ 1e100..1e160) at 2e-5..9e-5; 4096 steps cost
+# 2.4 s there. N >= 40 checks only points of resolved growth, which converge by 512
+MAX_MAGNUS_STEPS = 4096
 TRUNCATION_TOLERANCE = 1e-3  # relative, on max|mu| (the reduction's target)
 # Above this max|mu| is not a resolved number in any model: the like-with-like beam at
 # Phi = 150 deg, Theta = 120 deg still changes 1.6, 1.2, 0.4 % per mode step from 12+10 to
@@ -130,11 +137,16 @@ class SpotPlan:
         rollouts at the first N.
     seed : int
         Of the sample's permutation.
+    deep : int
+        Points of unresolved growth (max|mu| > RESOLVED_MAX_MULTIPLIER at the first N) also
+        checked at the second N, in sample order: there the truncation is measured, not
+        controlled (a whole chain of N = 40 takes about a minute to 4096 Magnus steps).
     """
 
     counts: tuple = (100, 10, 2)
     stepped: int = 2
     seed: int = DEFAULT_SEED
+    deep: int = 1
 
 
 def sample_points(ratios: np.ndarray, strokes: np.ndarray, count: int, seed: int) -> list:
@@ -171,7 +183,7 @@ def digest(wing: WingDefinition, feather_stroke_deg: float) -> str:
     decided_by = {
         "wing": json.loads(json.dumps(wing.describe(), default=float)),
         "theta": float(feather_stroke_deg),
-        "reduction": [RETAINED_MODES, RITZ_TOLERANCE],
+        "reduction": [RETAINED_MODES, RITZ_TOLERANCE, WHOLE_CHAIN_FRACTION],
         "magnus": [DEFAULT_MAGNUS_STEPS, MAGNUS_TOLERANCE, MAX_MAGNUS_STEPS],
     }
     return hashlib.sha256(json.dumps(decided_by, sort_keys=True).encode()).hexdigest()[:10]
@@ -242,10 +254,14 @@ def checked_points(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, firs
     if not plan.counts:
         return []
     sample = sample_points(ratios, strokes, plan.counts[0], plan.seed)
-    return [sample] + [
+    chosen = [sample] + [
         informative_points(sample, first_values, INSTABILITY_EPSILON, count)
         for count in plan.counts[1:]
     ]
+    if len(chosen) > 1:
+        deep = [p for p in sample if first_values[p] > RESOLVED_MAX_MULTIPLIER]
+        chosen[1] = chosen[1] + deep[: plan.deep]
+    return chosen
 
 
 def time_stepped_points(

@@ -166,6 +166,13 @@ def run(args) -> int:
         (out / "diagram.partial.npz").unlink(missing_ok=True)  # its rows are in diagram.npz
         _figure(plotting, diagram, wing, args, out)
     resumed = diagram.metadata.get("resumed_rows", 0)
+    capped = diagram.metadata.get("refinement_capped_points", 0)
+    if capped:
+        options.stderr_line(
+            f"warning: {capped} strongly unstable points did not converge within the "
+            "refinement's step cap; their values are the finest computed and their steps are "
+            "negated in the .npz (docs/floquet_method.md, section 5)"
+        )
     print(
         f"{path} ({diagram.unstable.mean() * 100:.2f} % unstable, "
         f"{diagram.metadata['elapsed_seconds']:.1f} s, {resumed} rows resumed); figure "
