@@ -28,10 +28,12 @@ relative error sigma times larger in exp(sigma)): the reduced chain at s = 0.033
 max|mu| = 3.3e160, which 32 steps per pi give 4.2 times too large. So every point with
 max|mu| (over 2 pi) at or above the stiffness's ``refine_above`` (100 for Eq. 36, where the rule
 was verified; 1.25 for the reduced chain) is a posteriori refined: its steps are doubled until
-the Richardson estimate of the order-6 scheme, |mu_2N - mu_N| / (2^6 - 1) / mu_2N, is at most
-REFINE_TOLERANCE (the rule's own target), the finer value kept; a point still above it at
-MAX_REFINED_STEPS keeps that value and its steps are stored negated (docs/floquet_method.md,
-section 7).
+two successive values differ by at most REFINE_TOLERANCE (the rule's own target), relative, and
+the finer is kept. No Richardson credit is taken: with the cutoff tied to N the elimination
+error does not fall at a fixed order (at Phi = 165 deg, s = 0.467, Theta = 120 deg, N = 40 the
+changes from 96 to 768 steps were 5.0e-5, 7.4e-5, 4.2e-5 while the errors were 1.2e-4, 4.3e-5,
+1.6e-6). A point still unconverged at MAX_REFINED_STEPS keeps its finest value and its steps
+are stored negated (docs/floquet_method.md, section 5).
 
 The exact reductions of modal.floquet carry over: the paper's 2 zeta I as the shift
 -zeta^2 I in Kbar, pi-periodicity, and at an even K(tau) (Theta = 0) half a period with the
@@ -51,7 +53,7 @@ from . import adiabatic_kernels as kernels
 from .adiabatic_setup import REFUSED, setup_points
 from .drive_terms import DriveTerms, drive_terms
 from .errors import ParameterError
-from .splitting import ORDER, schedule
+from .splitting import schedule
 
 # steps per pi (scaled by T / pi for a 2 pi period); even, so half periods are whole steps
 STEP_CANDIDATES = (12, 16, 20, 24, 28, 32, 40, 48, 56, 64, 80, 96, 128, 160, 192, 256)
@@ -383,9 +385,9 @@ def _refine_deep(method: AdiabaticMethod, values, steps, phi, s2, run_chunks) ->
         refused = again < 0
         again = np.where(refused, values[deep], again)
         finer, coarser = to_flap_period(again), to_flap_period(values[deep])
-        estimate = np.abs(finer - coarser) / (2**ORDER - 1) / finer
+        change = np.abs(finer - coarser) / finer
         values[deep], steps[deep] = again, doubled[deep]
-        done = (estimate <= REFINE_TOLERANCE) & ~refused  # False for NaN: it ends capped
+        done = (change <= REFINE_TOLERANCE) & ~refused  # False for NaN: it ends capped
         capped = ~done & (2 * steps[deep] > MAX_REFINED_STEPS)
         steps[deep[capped]] *= -1
         deep = deep[~done & ~capped]

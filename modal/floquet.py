@@ -26,7 +26,7 @@ import numpy as np
 import scipy.linalg
 from threadpoolctl import threadpool_limits
 
-from . import kernels
+from . import adiabatic_kernels, kernels
 from .adiabatic import AdiabaticMethod, adiabatic_max_multipliers
 from .conditions import FlightCondition, SolverSettings
 from .multipliers import FloquetResult
@@ -152,10 +152,13 @@ def _evaluate_in_pool(method: AdiabaticMethod, steps, phi, s2, indices) -> np.nd
     """The points ``indices`` at their step counts, in chunks on the thread pool."""
     result = np.empty(indices.size)
     jobs = []
-    chunk = min(_ADIABATIC_CHUNK, method.chunk_points)
+    workers = os.cpu_count() or 1  # the pool's threads
     for count in np.unique(steps[indices]):
         chosen = np.flatnonzero(steps[indices] == count)
         method.schedule(int(count))  # built here, not in the threads
+        # a few hundred refined points at many steps must not run on one thread alone
+        share = max(adiabatic_kernels.LANES, -(-chosen.size // workers))
+        chunk = min(_ADIABATIC_CHUNK, method.chunk_points, share)
         jobs += [
             (int(count), chosen[start : start + chunk]) for start in range(0, chosen.size, chunk)
         ]

@@ -28,6 +28,7 @@ import numpy as np
 import scipy.linalg
 
 from .conditions import FlightCondition
+from .errors import SimulationDiverged
 from .kinematics import Kinematics
 from .matrices import modal_system
 from .wing import WingDefinition
@@ -318,6 +319,8 @@ def magnus_monodromy(
     ------
     ValueError
         If ``steps`` is not an integer >= 8.
+    SimulationDiverged
+        If the monodromy overflows float64.
     """
     if not (isinstance(steps, int) and steps >= 8):
         raise ValueError(
@@ -332,4 +335,10 @@ def magnus_monodromy(
             second @ first - first @ second
         )
         transition = scipy.linalg.expm(omega) @ transition
+    if not np.all(np.isfinite(transition)):
+        raise SimulationDiverged(
+            f"the continuous-time map at Phi = {condition.flap_stroke_deg:g} deg, "
+            f"s = {condition.cantilever_frequency_ratio:g}, Theta = {condition.feather_stroke_deg:g} deg "
+            "overflowed float64: max|mu| over one flap period is beyond ~1e308"
+        )
     return transition

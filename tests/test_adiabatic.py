@@ -252,10 +252,10 @@ def test_reduced_chain_through_both_methods():
 def test_deep_points_are_refined_until_the_growth_converges():
     # the whole chain at N = 20 (the default basis there), Phi = 154.5 deg, s = 1/30,
     # Theta = 150 deg: max|mu| = 3.3e160, the deepest spot check of the paper check. The
-    # rule's 32 steps per pi give 1.4e161 (4.2x); the refinement doubles to 512, measured
-    # 1.5e-7 from the unreduced map by 4th-order Magnus at 4096 steps (whose own change from
-    # 2048 is 4.8e-6, so its error is ~3e-7). Checked at 2e-5: the refinement's tolerance
-    # 1e-5 plus the reference's error, with room.
+    # rule's 32 steps per pi give 1.4e161 (4.2x); the refinement doubles until two values
+    # agree to 1e-5: 512 and 1024 (errors 1.5e-7 and below against the unreduced map by
+    # 4th-order Magnus at 4096 steps, whose own change from 2048 is 4.8e-6, so its error is
+    # ~3e-7). Checked at 2e-5: the refinement's tolerance plus the reference's error.
     from flapwing.mjcf.reduced import chain_modes
     from flapwing.modal.frame_form import magnus_monodromy
     from flapwing.modal.frame_stiffness import FrameRateStiffness
@@ -269,7 +269,7 @@ def test_deep_points_are_refined_until_the_growth_converges():
     value, steps = max_multipliers(stiffness, [phi], [s])
     assert reference == pytest.approx(3.3418e160, rel=1e-4)  # the point is as described
     assert value[0] == pytest.approx(reference, rel=2e-5)
-    assert steps[0] == 512
+    assert steps[0] == 1024
 
 
 def test_refinement_that_reaches_its_cap_is_flagged(monkeypatch):

@@ -67,6 +67,10 @@ def test_chain_diagram_extrapolates_each_point_and_resumes(tmp_path):
         limit = np.exp(max(0.0, richardson(list(column), 1.0)[0]))
         assert first.max_multiplier[index] == pytest.approx(limit, rel=1e-14)
     assert (by_segments > 1.0 + 1e-5).any() and (by_segments < 1.0 + 1e-10).any()  # both verdicts
+    # resolved: max|mu| <= 100 at every N (validation.chain_diagram.RESOLVED_MAX_MULTIPLIER)
+    resolved = first.arrays["resolved"]
+    assert np.array_equal(resolved, (by_segments <= 100.0).all(axis=0))
+    assert first.metadata["resolved_fraction"] == pytest.approx(resolved.mean())
     # a rerun reuses the three finished per-N diagrams
     files = {p.name: p.stat().st_mtime_ns for p in tmp_path.glob("chain_N*.npz")}
     again = compute_chain_diagram(baseline(), 120.0, (10, 20, 40), tmp_path, strokes, ratios)

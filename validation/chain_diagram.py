@@ -11,8 +11,11 @@ chain's measured order under feathering (docs/lag_kinematics.md), where the thre
 are not monotone.
 
 The output is a modal-style diagram (``diagram.npz`` / ``.json``) with the extra arrays
-``max_multiplier_by_segments`` (len(segments), ratios, strokes), ``segments`` and
-``observed_order`` (NaN where not observed).
+``max_multiplier_by_segments`` (len(segments), ratios, strokes), ``segments``,
+``observed_order`` (NaN where not observed) and ``resolved``: False where max|mu| exceeds
+RESOLVED_MAX_MULTIPLIER at some N. There the verdict holds but the number does not converge in
+N, and at N >= 40 the reduced basis is not within the 1e-3 truncation target
+(docs/where_the_paper_is_wrong.md, section 2).
 """
 
 from __future__ import annotations
@@ -40,6 +43,14 @@ from flapwing.modal.wing import WingDefinition
 from .extrapolation import ORDER_RANGE, richardson
 
 FALLBACK_ORDER = 1.0  # the chain's measured order in N with feathering or coupling
+# Above this max|mu| is not a resolved number in any model: the like-with-like beam at
+# Phi = 150 deg, Theta = 120 deg still changes 1.6, 1.2, 0.4 % per mode step from 12+10 to
+# 24+20 at s = 0.6 (max|mu| ~ 460) and 13, 8, 2 % at s = 0.5 (~4e5), and at Theta = 0,
+# Phi = 154.5 deg, s = 0.033 it grows without bound (2e6, 2e15, 9e17, 8e21, 5e25 from 8+4 to
+# 24+20), as the whole chain does with N (docs/where_the_paper_is_wrong.md, section 2).
+# The spot checks assert the truncation target below it and compare verdicts above; a chain
+# diagram marks the points above it at any N as not resolved (array ``resolved``).
+RESOLVED_MAX_MULTIPLIER = 100.0
 
 
 def chain_metadata(
@@ -215,7 +226,7 @@ def compute_chain_diagram(
     -------
     StabilityDiagram
         Extrapolated max|mu|; arrays ``max_multiplier_by_segments``, ``segments``,
-        ``observed_order``.
+        ``observed_order``, ``resolved`` (module docstring).
     """
     flap_strokes_deg, ratios = mesh_axes(flap_strokes_deg, ratios)
     out = Path(out)
@@ -239,6 +250,7 @@ def compute_chain_diagram(
         )
     by_segments = np.array([d.max_multiplier for d in diagrams])
     limit, order = extrapolate(by_segments)
+    resolved = (by_segments <= RESOLVED_MAX_MULTIPLIER).all(axis=0)
     metadata = {
         **{
             k: v
@@ -251,6 +263,7 @@ def compute_chain_diagram(
             f"{list(ORDER_RANGE)}, else order {FALLBACK_ORDER:g}",
             "observed_fraction": float(np.isfinite(order).mean()),
         },
+        "resolved_fraction": float(resolved.mean()),
         "elapsed_seconds": sum(d.metadata.get("elapsed_seconds", 0.0) for d in diagrams),
         "refinement_capped_points": sum(int((np.asarray(d.steps) < 0).sum()) for d in diagrams),
     }
@@ -258,6 +271,7 @@ def compute_chain_diagram(
         "max_multiplier_by_segments": by_segments,
         "segments": np.array(segments),
         "observed_order": order,
+        "resolved": resolved,
     }
     return StabilityDiagram(
         flap_strokes_deg, ratios, limit, np.zeros_like(diagrams[-1].steps), metadata, arrays

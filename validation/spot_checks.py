@@ -44,6 +44,7 @@ from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition
 from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS, magnus_monodromy
 from flapwing.modal.wing import WingDefinition
 
+from .chain_diagram import RESOLVED_MAX_MULTIPLIER
 from .chain_points import STEP_LADDER, chain_multiplier, rollout_fit
 from .extrapolation import richardson
 from .sweep import WorkItem, raise_recorded
@@ -51,16 +52,13 @@ from .sweep import WorkItem, raise_recorded
 # The reference must be well inside the 1e-3 truncation target: a hundredth of it.
 MAGNUS_TOLERANCE = 1e-5
 # 1024 left the deepest N = 20 points (max|mu| ~ 1e100..1e160) at 2e-5..9e-5; 4096 steps cost
-# 2.4 s there. N >= 40 checks only points of resolved growth, which converge by 512
+# 2.4 s there (about a minute for the one deep point at N = 40; resolved points stop by 512)
 MAX_MAGNUS_STEPS = 4096
 TRUNCATION_TOLERANCE = 1e-3  # relative, on max|mu| (the reduction's target)
-# Above this max|mu| is not a resolved number in any model: the like-with-like beam at
-# Phi = 150 deg, Theta = 120 deg still changes 1.6, 1.2, 0.4 % per mode step from 12+10 to
-# 24+20 at s = 0.6 (max|mu| ~ 460) and 13, 8, 2 % at s = 0.5 (~4e5), and at Theta = 0,
-# Phi = 154.5 deg, s = 0.033 it grows without bound (2e6, 2e15, 9e17, 8e21, 5e25 from 8+4 to
-# 24+20), as the whole chain does with N (docs/where_the_paper_is_wrong.md, section 2).
-# The truncation target is asserted below it; above it the verdict is compared.
-RESOLVED_MAX_MULTIPLIER = 100.0
+# Deep points for the second N are taken up to this first-N max|mu|: the whole chain grows
+# faster with N (at Phi = 154.5 deg, s = 1/30, Theta = 120 deg 1e145 at N = 20, beyond 1e308 at
+# N = 40, where its one-period map overflows float64)
+DEEP_CEILING = 1e50
 DEFAULT_SEED = 20260612
 STEPPED_FALLBACK_ORDER = 1.0  # MuJoCo's map converges at first order in h under feathering
 
@@ -138,8 +136,8 @@ class SpotPlan:
     seed : int
         Of the sample's permutation.
     deep : int
-        Points of unresolved growth (max|mu| > RESOLVED_MAX_MULTIPLIER at the first N) also
-        checked at the second N, in sample order: there the truncation is measured, not
+        Points of unresolved growth (RESOLVED_MAX_MULTIPLIER < max|mu| <= DEEP_CEILING at the
+        first N) also checked at the second N, in sample order: there the truncation is measured, not
         controlled (a whole chain of N = 40 takes about a minute to 4096 Magnus steps).
     """
 
@@ -259,7 +257,7 @@ def checked_points(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, firs
         for count in plan.counts[1:]
     ]
     if len(chosen) > 1:
-        deep = [p for p in sample if first_values[p] > RESOLVED_MAX_MULTIPLIER]
+        deep = [p for p in sample if RESOLVED_MAX_MULTIPLIER < first_values[p] <= DEEP_CEILING]
         chosen[1] = chosen[1] + deep[: plan.deep]
     return chosen
 

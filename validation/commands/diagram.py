@@ -173,8 +173,10 @@ def run(args) -> int:
             "refinement's step cap; their values are the finest computed and their steps are "
             "negated in the .npz (docs/floquet_method.md, section 5)"
         )
+    resolved = diagram.metadata.get("resolved_fraction")
+    growth = "" if resolved is None else f", growth resolved at {resolved * 100:.1f} %"
     print(
-        f"{path} ({diagram.unstable.mean() * 100:.2f} % unstable, "
+        f"{path} ({diagram.unstable.mean() * 100:.2f} % unstable{growth}, "
         f"{diagram.metadata['elapsed_seconds']:.1f} s, {resumed} rows resumed); figure "
         f"{out / 'diagram.png'}"
     )
