@@ -89,7 +89,11 @@ def _reduced(
         "reduced",
         chain.layout.segments,
         0.0,
-        {"reduced_size": reduced.mass.shape[0], "steps": int(steps[0])},
+        {
+            "reduced_size": reduced.mass.shape[0],
+            "steps": abs(int(steps[0])),
+            "refinement_converged": bool(steps[0] > 0),  # modal.adiabatic
+        },
     )
 
 

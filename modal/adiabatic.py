@@ -23,17 +23,18 @@ whose eliminated modes are not stiff against the drive (lam_f < KAPPA sum_j max|
 the next step count. Weakly unstable results (1e-5 < mu - 1 < RECHECK_BAND) are recomputed
 with RECHECK_SHIFT more steps per pi and the smaller value kept: that removes the weak
 remaining alias of the first kind, whose position moves with N while a true tongue's does not.
-The rule's error in max|mu| grows with the growth itself (an error in the exponent sigma is a
-relative error sigma times larger in exp(sigma)): the reduced chain at s = 0.033 has
-max|mu| = 3.3e160, which 32 steps per pi give 4.2 times too large. So every point with
-max|mu| (over 2 pi) at or above the stiffness's ``refine_above`` (100 for Eq. 36, where the rule
-was verified; 1.25 for the reduced chain) is a posteriori refined: its steps are doubled until
+The rule's error in max|mu| grows with the growth itself: an error d sigma of the exponent
+sigma = ln max|mu| is a relative error d sigma of max|mu|, and d sigma grows with sigma. The
+whole chain at N = 20, s = 1/30, Theta = 150 deg has max|mu| = 3.3e160, which 32 steps per pi
+give 4.2 times too large. So every point with max|mu| (over 2 pi) at or above the stiffness's
+``refine_above`` (100 for Eq. 36, where the rule was verified; 1.25 for the reduced chain) is
+refined a posteriori: its steps are doubled until
 two successive values differ by at most REFINE_TOLERANCE (the rule's own target), relative, and
 the finer is kept. No Richardson credit is taken: with the cutoff tied to N the elimination
 error does not fall at a fixed order (at Phi = 165 deg, s = 0.467, Theta = 120 deg, N = 40 the
 changes from 96 to 768 steps were 5.0e-5, 7.4e-5, 4.2e-5 while the errors were 1.2e-4, 4.3e-5,
-1.6e-6). A point still unconverged at MAX_REFINED_STEPS keeps its finest value and its steps
-are stored negated (docs/floquet_method.md, section 5).
+1.6e-6). A point that would need more than MAX_REFINED_STEPS keeps its finest value and its
+steps are stored negated (docs/floquet_method.md, section 5).
 
 The exact reductions of modal.floquet carry over: the paper's 2 zeta I as the shift
 -zeta^2 I in Kbar, pi-periodicity, and at an even K(tau) (Theta = 0) half a period with the
@@ -374,20 +375,27 @@ def adiabatic_max_multipliers(method: AdiabaticMethod, flap_strokes_deg, ratios,
 
 
 def _refine_deep(method: AdiabaticMethod, values, steps, phi, s2, run_chunks) -> None:
-    """Double the steps of strongly unstable points until max|mu| converges (in place)."""
+    """Double the steps of strongly unstable points until max|mu| converges (in place).
+
+    A point whose doubled steps would pass MAX_REFINED_STEPS, or whose finer run fails (a
+    refusal, which more steps should not cause, or a non-finite value), keeps its last value
+    and has its steps negated.
+    """
     to_flap_period = method.stiffness.to_flap_period
     deep = np.flatnonzero(to_flap_period(values) >= method.stiffness.refine_above)
     while deep.size:
+        capped = 2 * steps[deep] > MAX_REFINED_STEPS
+        steps[deep[capped]] *= -1
+        deep = deep[~capped]
+        if not deep.size:
+            return
         doubled = steps.copy()
         doubled[deep] *= 2
         again = run_chunks(method, doubled, phi, s2, deep)
-        # more steps retain more modes, so a refusal (-1) is not expected; it keeps refining
-        refused = again < 0
-        again = np.where(refused, values[deep], again)
-        finer, coarser = to_flap_period(again), to_flap_period(values[deep])
+        failed = ~np.isfinite(again) | (again < 0)
+        steps[deep[failed]] *= -1
+        kept = ~failed
+        finer, coarser = to_flap_period(again[kept]), to_flap_period(values[deep[kept]])
         change = np.abs(finer - coarser) / finer
-        values[deep], steps[deep] = again, doubled[deep]
-        done = (change <= REFINE_TOLERANCE) & ~refused  # False for NaN: it ends capped
-        capped = ~done & (2 * steps[deep] > MAX_REFINED_STEPS)
-        steps[deep[capped]] *= -1
-        deep = deep[~done & ~capped]
+        values[deep[kept]], steps[deep[kept]] = again[kept], doubled[deep[kept]]
+        deep = deep[kept][change > REFINE_TOLERANCE]

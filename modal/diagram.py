@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from . import quantities as qty
+from .adiabatic import MAX_REFINED_STEPS, REFINE_TOLERANCE
 from .conditions import INSTABILITY_EPSILON, SolverSettings
 from .errors import ParameterError
 from .floquet import max_multipliers
@@ -166,7 +167,19 @@ def diagram_metadata(
             **asdict(settings),
             "integrated_period": stiffness.period,
             "reversible_half_period": stiffness.reversible,
+            **refinement_metadata(stiffness),
         },
+    }
+
+
+def refinement_metadata(stiffness) -> dict:
+    """The adiabatic method's a posteriori refinement settings (part of a fingerprint)."""
+    return {
+        "adiabatic_refinement": {
+            "above": stiffness.refine_above,
+            "tolerance": REFINE_TOLERANCE,
+            "max_steps": MAX_REFINED_STEPS,
+        }
     }
 
 

@@ -62,7 +62,8 @@ def max_multipliers(
     Returns
     -------
     max_multiplier, steps : ndarray
-        Flattened: max|mu| per point (Eq. 42) and the steps over the integrated period.
+        Flattened: max|mu| per point (Eq. 42) and the steps over the integrated period,
+        negated where the adiabatic refinement stopped unconverged (modal.adiabatic).
     """
     method = settings.method if stiffness.damping_matrix is None else "splitting"
     # one BLAS thread throughout, the set-up of the drive terms included: a threaded SVD
@@ -152,12 +153,15 @@ def _evaluate_in_pool(method: AdiabaticMethod, steps, phi, s2, indices) -> np.nd
     """The points ``indices`` at their step counts, in chunks on the thread pool."""
     result = np.empty(indices.size)
     jobs = []
-    workers = os.cpu_count() or 1  # the pool's threads
     for count in np.unique(steps[indices]):
         chosen = np.flatnonzero(steps[indices] == count)
         method.schedule(int(count))  # built here, not in the threads
-        # a few hundred refined points at many steps must not run on one thread alone
-        share = max(adiabatic_kernels.LANES, -(-chosen.size // workers))
+        # a few hundred refined points at many steps must not run on one thread alone; a
+        # fixed spread, not the host's cores, so that the chunks (whose batched set-up rounds
+        # differently for one point) are the same on every machine
+        share = adiabatic_kernels.LANES * max(
+            1, -(-chosen.size // (_SPREAD * adiabatic_kernels.LANES))
+        )
         chunk = min(_ADIABATIC_CHUNK, method.chunk_points, share)
         jobs += [
             (int(count), chosen[start : start + chunk]) for start in range(0, chosen.size, chunk)
@@ -177,6 +181,7 @@ METHODS = {"adiabatic": _adiabatic, "splitting": _splitting}
 # one AdiabaticMethod (drive terms, schedules) per stiffness, alive as long as the stiffness
 _ADIABATIC: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _ADIABATIC_CHUNK = 1024  # points per kernel call of the adiabatic method
+_SPREAD = 8  # at least this many chunks per step count where there are points for them
 
 
 def _run_jobs(run, jobs) -> None:

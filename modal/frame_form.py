@@ -338,7 +338,8 @@ def magnus_monodromy(
     if not np.all(np.isfinite(transition)):
         raise SimulationDiverged(
             f"the continuous-time map at Phi = {condition.flap_stroke_deg:g} deg, "
-            f"s = {condition.cantilever_frequency_ratio:g}, Theta = {condition.feather_stroke_deg:g} deg "
+            f"s = {condition.cantilever_frequency_ratio:g}, "
+            f"Theta = {condition.feather_stroke_deg:g} deg "
             "overflowed float64: max|mu| over one flap period is beyond ~1e308"
         )
     return transition

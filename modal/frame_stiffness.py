@@ -42,7 +42,7 @@ class FrameRateStiffness(TabulatedStiffness):
     """
 
     # The reduced chain's stronger second drive harmonic (docs/floquet_method.md, section 5)
-    # leaves the step rule 9e-4 off at max|mu| = 1.3 and 3.5e-3 at 10..100 (N = 20, 121 x 121,
+    # leaves the step rule 9e-4 off at max|mu| = 1.3 and 3.5e-3 at 10..1e4 (N = 20, 121 x 121,
     # Theta = 150 deg): every strongly unstable point is refined
     refine_above = 1.25
 

@@ -34,6 +34,7 @@ from flapwing.modal.diagram import (
     FORMAT_VERSION,
     StabilityDiagram,
     mesh_axes,
+    refinement_metadata,
     run_locally,
     sweep_diagram,
 )
@@ -88,6 +89,7 @@ def chain_metadata(
             "whole_chain_fraction": WHOLE_CHAIN_FRACTION,
             "size": None,
         },
+        "solver": {"method": settings.method, **refinement_metadata(FrameRateStiffness)},
         "flap_strokes_deg": {
             "min": float(flap_strokes_deg[0]),
             "max": float(flap_strokes_deg[-1]),

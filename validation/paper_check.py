@@ -569,6 +569,7 @@ def _settings_record(settings: PaperCheckSettings) -> dict:
         "check_modes": list(settings.check_modes),
         "spot_counts": list(settings.spot.counts),
         "stepped_points": settings.spot.stepped,
+        "deep_points": settings.spot.deep,
         "seed": settings.spot.seed,
         "truncation_tolerance": spot_checks.TRUNCATION_TOLERANCE,
         "magnus_tolerance": spot_checks.MAGNUS_TOLERANCE,

@@ -18,8 +18,8 @@ The first N checks the first ``count`` points of one seeded permutation of the m
 larger N (whose whole chains cost 10x and 70x more) check subsets of it chosen to be
 informative: unstable points of resolved growth and stable points, alternately, in sample
 order (:func:`informative_points`), and at the second N also ``deep`` points of unresolved
-growth; the time-stepped map and the rollouts run at the first of those. Every value is a work item
-of validation/sweep.py whose key ends with a digest of what decides it (wing, Theta, the
+growth; the time-stepped map and the rollouts run at the first of those. Every value is a work
+item of validation/sweep.py whose key ends with a digest of what decides it (wing, Theta, the
 reduction, the Magnus rule), so a rerun computes only what is missing, locally or on Dask.
 """
 
@@ -137,8 +137,9 @@ class SpotPlan:
         Of the sample's permutation.
     deep : int
         Points of unresolved growth (RESOLVED_MAX_MULTIPLIER < max|mu| <= DEEP_CEILING at the
-        first N) also checked at the second N, in sample order: there the truncation is measured, not
-        controlled (a whole chain of N = 40 takes about a minute to 4096 Magnus steps).
+        first N) also checked at the second N, in sample order: there the truncation is
+        measured, not controlled (a whole chain of N = 40 takes about a minute to 4096 Magnus
+        steps).
     """
 
     counts: tuple = (100, 10, 2)

@@ -171,7 +171,8 @@ def run(args) -> int:
         options.stderr_line(
             f"warning: {capped} strongly unstable points did not converge within the "
             "refinement's step cap; their values are the finest computed and their steps are "
-            "negated in the .npz (docs/floquet_method.md, section 5)"
+            f"negated in {'chain_N*.npz' if args.model == 'chain' else 'the .npz'} "
+            "(docs/floquet_method.md, section 5)"
         )
     resolved = diagram.metadata.get("resolved_fraction")
     growth = "" if resolved is None else f", growth resolved at {resolved * 100:.1f} %"
