@@ -181,7 +181,7 @@ METHODS = {"adiabatic": _adiabatic, "splitting": _splitting}
 # one AdiabaticMethod (drive terms, schedules) per stiffness, alive as long as the stiffness
 _ADIABATIC: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _ADIABATIC_CHUNK = 1024  # points per kernel call of the adiabatic method
-_SPREAD = 8  # at least this many chunks per step count where there are points for them
+_SPREAD = 8  # chunks per step count, in whole lanes, once it has 8 x LANES points or more
 
 
 def _run_jobs(run, jobs) -> None:
