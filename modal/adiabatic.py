@@ -29,7 +29,8 @@ whole chain at N = 20, s = 1/30, Theta = 150 deg has max|mu| = 3.3e160, which 32
 give 4.2 times too large. So every point with max|mu| (over 2 pi) at or above the stiffness's
 ``refine_above`` (100 for Eq. 36, where the rule was verified; 1.25 for the reduced chain) is
 refined a posteriori: its steps are doubled until
-two successive values differ by at most REFINE_TOLERANCE (the rule's own target), relative, and
+two successive values differ by at most the stiffness's ``refine_tolerance`` (1e-5 for Eq. 36,
+the rule's own target; 1e-4 for the chain, a tenth of its truncation target), relative, and
 the finer is kept. No Richardson credit is taken: with the cutoff tied to N the elimination
 error does not fall at a fixed order (at Phi = 165 deg, s = 0.467, Theta = 120 deg, N = 40 the
 changes from 96 to 768 steps were 5.0e-5, 7.4e-5, 4.2e-5 while the errors were 1.2e-4, 4.3e-5,
@@ -67,7 +68,6 @@ SIGNIFICANT_HARMONIC = 1e-4  # relative amplitude of a drive harmonic that still
 KAPPA = 3.0
 ELIMINATION_SAMPLES = 14  # E(tau) fitted by 13 trigonometric functions (harmonics 0..6)
 RECHECK_BAND, RECHECK_SHIFT = 0.25, 8
-REFINE_TOLERANCE = 1e-5  # relative, on max|mu| over 2 pi: the rule's own target
 MAX_REFINED_STEPS = 4096  # over T: 2^7 x the rule's 32 at Phi = 180 deg
 SETUP_BYTES = 64 * 2**20  # at most, per set-up: the per-point matrices (chunk_points)
 
@@ -353,7 +353,7 @@ def adiabatic_max_multipliers(method: AdiabaticMethod, flap_strokes_deg, ratios,
     -------
     values, steps : ndarray
         max|mu| over T (not yet 2 pi) and the steps over T of each point, negated where the
-        refinement reached MAX_REFINED_STEPS without meeting REFINE_TOLERANCE.
+        refinement reached MAX_REFINED_STEPS without meeting the stiffness's refine_tolerance.
     """
     phi = np.radians(np.asarray(flap_strokes_deg, dtype=float)).ravel()
     s2 = (np.asarray(ratios, dtype=float) ** 2).ravel()
@@ -398,4 +398,4 @@ def _refine_deep(method: AdiabaticMethod, values, steps, phi, s2, run_chunks) ->
         finer, coarser = to_flap_period(again[kept]), to_flap_period(values[deep[kept]])
         change = np.abs(finer - coarser) / finer
         values[deep[kept]], steps[deep[kept]] = again[kept], doubled[deep[kept]]
-        deep = deep[kept][change > REFINE_TOLERANCE]
+        deep = deep[kept][change > method.stiffness.refine_tolerance]

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from . import quantities as qty
-from .adiabatic import MAX_REFINED_STEPS, REFINE_TOLERANCE
+from .adiabatic import MAX_REFINED_STEPS
 from .conditions import INSTABILITY_EPSILON, SolverSettings
 from .errors import ParameterError
 from .floquet import max_multipliers
@@ -177,7 +177,7 @@ def refinement_metadata(stiffness) -> dict:
     return {
         "adiabatic_refinement": {
             "above": stiffness.refine_above,
-            "tolerance": REFINE_TOLERANCE,
+            "tolerance": stiffness.refine_tolerance,
             "max_steps": MAX_REFINED_STEPS,
         }
     }

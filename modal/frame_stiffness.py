@@ -45,6 +45,10 @@ class FrameRateStiffness(TabulatedStiffness):
     # leaves the step rule 9e-4 off at max|mu| = 1.3 and 3.5e-3 at 10..1e4 (N = 20, 121 x 121,
     # Theta = 150 deg): every strongly unstable point is refined
     refine_above = 1.25
+    # A tenth of the chain diagrams' 1e-3 truncation target (validation/chain_diagram.py):
+    # 1e-5 made the 121 x 121 N = 20 sweep at Theta = 120 deg 172 s instead of 124 s and left
+    # the largest error over its 100 spot checks at 9.7e-6 either way
+    refine_tolerance = 1e-4
 
     def __init__(
         self,

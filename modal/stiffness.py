@@ -92,6 +92,9 @@ class TabulatedStiffness:
     # max|mu| = 94 (8 + 4 modes, Theta = 120 deg: refining every point above 1.25 moved none
     # by more than 5.4e-6); deeper points are refined
     refine_above: float = 100.0
+    # relative change of max|mu| between two refinement steps at which a point is accepted:
+    # the rule's own target (modal.adiabatic)
+    refine_tolerance: float = 1e-5
 
     def coefficient_terms(self, tau: np.ndarray):
         """Unweighted C0, C1, C2 at the times tau, each of shape (len(tau), n, n)."""

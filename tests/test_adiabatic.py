@@ -232,7 +232,8 @@ def test_reduced_chain_through_both_methods():
     # of the first (Eq. 36: 5e-3). The step rule, fitted on Eq. 36, was measured 2.2e-5 off
     # at (150, 1.0) and 1.6e-4 of ln max|mu| at (120, 0.43), where the chain diverges
     # (max|mu| ~ 9e5); the a posteriori refinement of every point above 1.25 brings them to
-    # its REFINE_TOLERANCE (1e-5): checked at RULE_TOLERANCE on max|mu| itself. The splitting
+    # the chain's refine_tolerance (1e-4, a change between doublings; measured within 2e-5
+    # here): checked at RULE_TOLERANCE on max|mu| itself. The splitting
     # reference is within 1e-13 of DOP853 at these points. The (150, 1.0) point also needs the
     # validity bump: at the rule's N = 32 an eliminated mode is too soft for the drive.
     from flapwing.mjcf.reduced import chain_modes
@@ -253,9 +254,10 @@ def test_deep_points_are_refined_until_the_growth_converges():
     # the whole chain at N = 20 (the default basis there), Phi = 154.5 deg, s = 1/30,
     # Theta = 150 deg: max|mu| = 3.3e160, the deepest spot check of the paper check. The
     # rule's 32 steps per pi give 1.4e161 (4.2x); the refinement doubles until two values
-    # agree to 1e-5: 512 and 1024 (errors 1.5e-7 and below against the unreduced map by
-    # 4th-order Magnus at 4096 steps, whose own change from 2048 is 4.8e-6, so its error is
-    # ~3e-7). Checked at 2e-5: the refinement's tolerance plus the reference's error.
+    # agree to the chain's refine_tolerance, 1e-4: 256 and 512 steps over T (change 3.5e-5;
+    # 512 is 5.6e-7 from 1024, and within 2e-6 of the unreduced map by 4th-order Magnus at
+    # 4096 steps, whose own change from 2048 is 4.8e-6, so its error is ~3e-7). Checked at
+    # 2e-5: ten times that measured error, a fifth of the tolerance the refinement accepts.
     from flapwing.mjcf.reduced import chain_modes
     from flapwing.modal.frame_form import magnus_monodromy
     from flapwing.modal.frame_stiffness import FrameRateStiffness
@@ -269,7 +271,7 @@ def test_deep_points_are_refined_until_the_growth_converges():
     value, steps = max_multipliers(stiffness, [phi], [s])
     assert reference == pytest.approx(3.3418e160, rel=1e-4)  # the point is as described
     assert value[0] == pytest.approx(reference, rel=2e-5)
-    assert steps[0] == 1024
+    assert steps[0] == 512
 
 
 def test_refinement_that_reaches_its_cap_is_flagged(monkeypatch):
