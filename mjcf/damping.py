@@ -42,12 +42,24 @@ def damping_ratio_to_beta(zeta: float, ratio: float) -> float:
     )
 
 
-def require_undamped(wing: WingDefinition) -> None:
+JOINT_DAMPING_INSTEAD = (
+    "the MuJoCo chain has stiffness-proportional joint damping only; remove [damping] from the "
+    "wing and give the joint damping ratio instead (--joint-damping ZETA_W1)"
+)
+UNDAMPED_ONLY = (
+    "the chain's frame-rate identification (chain diagrams, buckling) is undamped; remove "
+    "[damping] from the wing"
+)
+
+
+def require_undamped(wing: WingDefinition, remedy: str = JOINT_DAMPING_INSTEAD) -> None:
     """Refuse a wing whose definition carries damping: the chain has joint damping only.
 
     Parameters
     ----------
     wing : WingDefinition
+    remedy : str, optional
+        The allowed-range part of the message: what to do instead.
 
     Raises
     ------
@@ -59,13 +71,7 @@ def require_undamped(wing: WingDefinition) -> None:
         return
     if isinstance(damping, MatrixDamping) and not np.any(damping.as_array()):
         return
-    raise ParameterError(
-        "wing damping",
-        damping.describe(),
-        "the MuJoCo chain has stiffness-proportional joint damping only; remove "
-        "[damping] from the wing and give the joint damping ratio instead "
-        "(--joint-damping ZETA_W1)",
-    )
+    raise ParameterError("wing damping", damping.describe(), remedy)
 
 
 def equivalent_modal_damping(wing: WingDefinition, ratio: float, beta: float) -> MatrixDamping:

@@ -32,7 +32,7 @@ from flapwing.modal.wing import WingDefinition
 
 from .chain import ChainModel, build_chain
 from .continuous import identify
-from .damping import require_undamped
+from .damping import UNDAMPED_ONLY, require_undamped
 
 CORIOLIS_TOLERANCE = 1e-8  # relative to the elastic stiffness: the thin-plate sections have none
 # Measured against the unreduced map at N = 20 (whole chain, 4th-order Magnus): at the
@@ -193,7 +193,7 @@ def chain_modes(wing: WingDefinition, segments: int, hinge_order: str = "bend-tw
     -------
     ChainModes
     """
-    require_undamped(wing)
+    require_undamped(wing, UNDAMPED_ONLY)
     return modes_of(build_chain(wing, segments, 1.0, hinge_order))
 
 

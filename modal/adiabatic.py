@@ -303,7 +303,9 @@ class AdiabaticMethod:
 
     def _evaluate_chunk(self, table: Schedule, phi, s2, cutoff) -> np.ndarray:
         coefficients, flows, sizes, counts = self._setup(table, phi, s2, cutoff)
-        out = np.where(sizes == REFUSED, -1.0, np.nan)
+        # no retained mode (a stiff wing, s above ~30): every mode follows the drive
+        # quasi-statically, its multipliers on the unit circle
+        out = np.where(sizes == REFUSED, -1.0, np.where(sizes == 0, 1.0, np.nan))
         for nr, count in {(int(a), int(b)) for a, b in zip(sizes, counts) if a > 0}:
             group = np.flatnonzero((sizes == nr) & (counts == count))
             mine = coefficients[group, :count, :nr, :nr]

@@ -65,7 +65,8 @@ def exact_flows(lam: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     length = lengths[None, :, None]
     z = lam[:, None, :] * length**2
     root = np.sqrt(np.abs(z))
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # both branches are evaluated everywhere: cosh of a stiff mode's root may overflow unused
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         c = np.where(z > 0, np.cos(root), np.cosh(root))
         sx = np.where(z > 0, np.sin(root), np.sinh(root)) / root
     small = np.abs(z) < 1e-2  # series of cos(sqrt z), sin(sqrt z)/sqrt z: no cancellation
@@ -148,6 +149,8 @@ def _eliminate(projected, lam, nr, largest, kappa, samples, fit, coefficients, g
     )
     refused = np.any(lam[:, nr:] < kappa * drive.sum(axis=2), axis=1)
     sizes[group[refused]] = REFUSED
+    if nr == 0:  # every mode eliminated: no retained block to correct
+        return
     # B(tau_q) at the sample times, (G, Q, n, n): B_rf and Lam_f + B_ff from its blocks
     sampled = (samples @ projected.reshape(points, count, -1)).reshape(points, -1, n, n)
     coupling = sampled[:, :, :nr, nr:]

@@ -194,11 +194,16 @@ def _summary(metadata: dict) -> str:
     """The settings of a checkpoint in a few words, for a refusal message."""
     wing = metadata.get("wing", {})
     strokes, ratios = metadata.get("flap_strokes_deg", {}), metadata.get("ratios", {})
+    model = (
+        f"chain N = {metadata.get('segments')}"
+        if metadata.get("model") == "chain"
+        else f"modes {wing.get('bending_modes')}+{wing.get('torsion_modes')}, "
+        f"lag kinematics {wing.get('lag_kinematics')}"
+    )
     return (
         f"Theta = {metadata.get('feather_stroke_deg')} deg, {ratios.get('count')} x "
         f"{strokes.get('count')} points up to Phi = {strokes.get('max')}, s = {ratios.get('max')}, "
-        f"modes {wing.get('bending_modes')}+{wing.get('torsion_modes')}, "
-        f"lag kinematics {wing.get('lag_kinematics')}"
+        + model
     )
 
 

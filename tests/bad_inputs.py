@@ -95,6 +95,7 @@ BAD_INPUTS = (
     BadInput("modes too many", ("floquet", *POINT, "--modes", "99,1"), "--modes"),
     BadInput("modes none", ("floquet", *POINT, "--modes", "0,0"), "--modes"),
     BadInput("modes negative", ("floquet", *POINT, "--modes", "-1,2"), "--modes"),
+    BadInput("modes with an empty count", ("floquet", *POINT, "--modes", "2,,1"), "0..24"),
     BadInput(
         "lag kinematics unknown",
         ("floquet", *POINT, "--lag-kinematics", "lateral"),
@@ -182,6 +183,23 @@ BAD_INPUTS = (
         "diagram --out where nothing can be created",
         ("diagram", "--grid", "5", "--out", "/sys/flapwing-out"),
         "--out",
+    ),
+    BadInput("diagram --out empty", ("diagram", "--grid", "5", "--out", ""), "--out"),
+    BadInput(
+        "diagram --scheduler empty",
+        ("diagram", "--grid", "5", "--scheduler", "", "--out", "d"),
+        "--scheduler",
+    ),
+    BadInput(
+        "chain diagram --segments empty",
+        ("diagram", "--model", "chain", "--segments", "", "--grid", "5", "--out", "d"),
+        "--segments",
+    ),
+    BadInput(
+        "chain diagram of a damped wing",
+        ("diagram", "--model", "chain", "--grid", "5", "--wing", WING, "--out", "d"),
+        "remove [damping] from the wing",
+        _write(WING, "[damping]\nzeta = 0.02\n"),
     ),
     BadInput(
         "partial diagram of other settings",
@@ -275,6 +293,11 @@ BAD_INPUTS = (
     BadInput(
         "buckling segments not doubling",
         ("buckling", "--load", "tip", "--model", "chain", "--segments", "20,30"),
+        "--segments",
+    ),
+    BadInput(
+        "buckling segments empty",
+        ("buckling", "--load", "tip", "--model", "chain", "--segments", ""),
         "--segments",
     ),
     BadInput(

@@ -224,6 +224,22 @@ def test_agrees_with_the_splitting_method_at_random_points(modes):
     assert 3 <= (splitting > 1 + EPS).sum() <= 27  # both verdicts are represented
 
 
+def test_a_point_with_every_mode_eliminated_is_neutral():
+    # at (0 deg, 50) and (90 deg, 1000) (the diagram's ratio range reaches 1000) even the first
+    # mode, omega_1 ~ s, lies above the cutoff (12 and 20 steps per pi: omega_e < 40), so every
+    # mode is eliminated and none is integrated: the point is neutral, |mu| = 1 exactly, as the
+    # splitting method finds to round-off (ROUND_OFF), and the paper's 2 zeta I gives
+    # e^(-2 pi zeta). At (180 deg, 50) the first mode is still retained (32 steps per pi).
+    points = [(0.0, 50.0), (90.0, 1000.0), (180.0, 50.0)]
+    undamped = _max_mu(_stiffness((8, 4)), points)
+    assert np.array_equal(undamped[:2], [1.0, 1.0])
+    np.testing.assert_allclose(undamped, 1.0, rtol=0.0, atol=ROUND_OFF)
+    splitting = _max_mu(_stiffness((8, 4)), points, SPLITTING)
+    np.testing.assert_allclose(splitting, 1.0, rtol=0.0, atol=ROUND_OFF)
+    damped = _max_mu(_stiffness((8, 4), damping=ModalDamping(0.02)), points[:2])
+    np.testing.assert_allclose(damped, math.exp(-2.0 * math.pi * 0.02), rtol=1e-14)
+
+
 def test_reduced_chain_through_both_methods():
     # the MuJoCo chain (N = 20) reduced onto its 8 lowest modes with static corrections to
     # 1e-6 (17 dof; the diagrams' default basis is the whole chain at N = 20 and makes the
@@ -255,9 +271,9 @@ def test_deep_points_are_refined_until_the_growth_converges():
     # Theta = 150 deg: max|mu| = 3.3e160, the deepest spot check of the paper check. The
     # rule's 32 steps per pi give 1.4e161 (4.2x); the refinement doubles until two values
     # agree to the chain's refine_tolerance, 1e-4: 256 and 512 steps over T (change 3.5e-5;
-    # 512 is 5.6e-7 from 1024, and within 2e-6 of the unreduced map by 4th-order Magnus at
+    # 512 is 5.6e-7 from 1024, and 2.4e-7 from the unreduced map by 4th-order Magnus at
     # 4096 steps, whose own change from 2048 is 4.8e-6, so its error is ~3e-7). Checked at
-    # 2e-5: ten times that measured error, a fifth of the tolerance the refinement accepts.
+    # 2e-5: the kernel's 1e-5 target plus the reference's error, with a margin of 2.
     from flapwing.mjcf.reduced import chain_modes
     from flapwing.modal.frame_form import magnus_monodromy
     from flapwing.modal.frame_stiffness import FrameRateStiffness

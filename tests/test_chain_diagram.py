@@ -85,7 +85,7 @@ def test_extrapolation_of_stable_points_stays_on_the_unit_circle():
     assert limit[0, 0] == 1.0
 
 
-def test_diagram_command_with_the_chain_model(tmp_path):
+def test_diagram_command_with_the_chain_model(tmp_path, capsys):
     out = tmp_path / "chain"
     arguments = [
         "diagram",
@@ -99,8 +99,11 @@ def test_diagram_command_with_the_chain_model(tmp_path):
         "120",
         "--out",
         str(out),
+        "--quiet",
     ]
     assert main(arguments) == 0
+    printed = capsys.readouterr()
+    assert printed.err == "" and len(printed.out.splitlines()) == 1  # --quiet: the result only
     files = sorted(p.name for p in out.iterdir())
     assert files == [
         "chain_N10.json",
@@ -115,6 +118,8 @@ def test_diagram_command_with_the_chain_model(tmp_path):
     ]
     metadata = json.loads((out / "diagram.json").read_text())
     assert metadata["model"] == "chain" and metadata["segments"] == [10, 20, 40]
+    # the wing's modal-only entries are not the chain's inputs, so they are not recorded
+    assert not {"bending_modes", "torsion_modes", "lag_kinematics"} & set(metadata["wing"])
     with np.load(out / "diagram.npz") as data:
         assert data["max_multiplier_by_segments"].shape == (3, 5, 5)
 

@@ -52,6 +52,9 @@ FALLBACK_ORDER = 1.0  # the chain's measured order in N with feathering or coupl
 # The spot checks assert the truncation target below it and compare verdicts above; a chain
 # diagram marks the points above it at any N as not resolved (array ``resolved``).
 RESOLVED_MAX_MULTIPLIER = 100.0
+# The wing's entries that only the modal model reads: the chain has its own modes and lag
+# kinematics and refuses damping (mjcf.damping.require_undamped), so they are not recorded
+MODAL_ONLY_FIELDS = ("bending_modes", "torsion_modes", "lag_kinematics", "damping")
 
 
 def chain_metadata(
@@ -79,7 +82,7 @@ def chain_metadata(
         "format_version": FORMAT_VERSION,
         "quantity": "max |Floquet multiplier| over one flap period (2 pi) of the MuJoCo chain",
         "model": "chain",
-        "wing": wing.describe(),
+        "wing": {k: v for k, v in wing.describe().items() if k not in MODAL_ONLY_FIELDS},
         "feather_stroke_deg": float(feather_stroke_deg),
         "segments": segments,
         "hinge_order": modes.hinge_order,

@@ -131,6 +131,9 @@ def main(argv=None) -> int:
     except OSError as error:  # the place given cannot be read or written (disk, permissions)
         if debug:
             raise
+        place = error.filename2 or error.filename  # a rename's target, else the file
+        if place is not None and error.strerror:
+            error = OSError(f"{place}: {error.strerror} (cannot read or write it)")
         return _fail("error", error, 2)
     except KeyboardInterrupt:
         print("flapwing: interrupted", file=sys.stderr)

@@ -44,7 +44,7 @@ def add_arguments(parser) -> None:
     )
     parser.add_argument(
         "--out",
-        type=Path,
+        type=options.non_empty_path,
         default=Path("runs/attribution.md"),
         metavar="FILE.md",
         help="Markdown report (the JSON record beside it)",

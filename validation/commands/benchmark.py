@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 from flapwing.modal import quantities as qty
 from flapwing.modal.errors import ParameterError
@@ -72,7 +71,7 @@ def add_arguments(parser) -> None:
         )
     parser.add_argument(
         "--reuse-references",
-        type=Path,
+        type=options.non_empty_path,
         metavar="DIR",
         help="a folder of earlier DOP853 references refs_NW_NG.json (the prototype's format, "
         "Table 2 wing, Theta = 120) used instead of computing those points again",

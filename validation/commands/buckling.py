@@ -134,7 +134,9 @@ def _chain(args) -> int:
 
     from ..buckling import extrapolate, textbook_difference
 
-    segments = options.segments_or_ladder(args.segments or DEFAULT_LADDER)
+    segments = options.segments_or_ladder(
+        DEFAULT_LADDER if args.segments is None else args.segments
+    )
     hinge_order = args.hinge_order or "bend-twist"
     wing = options.wing_from_args(args)
     runs = [chain_critical_load(wing, args.load, n, hinge_order) for n in segments]

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from .. import outputs
 from . import options
 
@@ -17,7 +15,7 @@ EXAMPLES = """examples:
 def add_arguments(parser) -> None:
     parser.add_argument(
         "--out",
-        type=Path,
+        type=options.non_empty_path,
         metavar="FILE.md",
         help="also write the Markdown tables here; default: print only",
     )

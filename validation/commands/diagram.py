@@ -106,16 +106,16 @@ def run(args) -> int:
     wing = options.wing_from_args(args)
     strokes, ratios = paper_axes(args.grid, args.max_stroke, args.max_ratio)
     segments = (
-        options.segment_ladder(args.segments or "20,40,80", minimum=3)
+        options.segment_ladder("20,40,80" if args.segments is None else args.segments, minimum=3)
         if args.model == "chain"
         else None
     )
     if segments:
-        from flapwing.mjcf.damping import require_undamped
+        from flapwing.mjcf.damping import UNDAMPED_ONLY, require_undamped
 
-        require_undamped(wing)
+        require_undamped(wing, UNDAMPED_ONLY)
     runner = run_locally
-    if args.scheduler:
+    if args.scheduler is not None:
         from ..cluster import dask_runner
         from ..sweep import check_scheduler
 
@@ -128,7 +128,8 @@ def run(args) -> int:
                 from ..chain_diagram import compute_chain_diagram
 
                 def stage(message):
-                    bar.write(message)
+                    if not args.quiet:
+                        bar.write(message)
                     bar.reset()
 
                 stage.rows = progress

@@ -32,7 +32,7 @@ def add_arguments(parser) -> None:
     options.add_joint_damping(parser)
     parser.add_argument(
         "--out",
-        type=Path,
+        type=options.non_empty_path,
         default=Path("wing.xml"),
         metavar="FILE.xml",
         help="the MJCF model; its realisation is also written beside it as .json",

@@ -38,17 +38,14 @@ def described(q: qty.Quantity, what: str | None = None) -> str:
 
 def modes(text: str) -> tuple[int, int]:
     """--modes NW,NG."""
+    allowed = f"NW,NG: two counts each in {qty.MODE_COUNT.allowed}, not both 0, e.g. 2,1"
     try:
         bending, torsion = (int(part) for part in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected NW,NG, e.g. 2,1") from None
-    for value in (bending, torsion):
-        if not qty.MODE_COUNT.contains(value):
-            raise argparse.ArgumentTypeError(
-                f"{text!r}: each count must be in {qty.MODE_COUNT.allowed}"
-            )
-    if bending + torsion == 0:
-        raise argparse.ArgumentTypeError(f"{text!r}: need at least one mode")
+        raise argparse.ArgumentTypeError(f"{text!r}: expected {allowed}") from None
+    counts = (bending, torsion)
+    if bending + torsion == 0 or not all(qty.MODE_COUNT.contains(c) for c in counts):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected {allowed}")
     return bending, torsion
 
 
@@ -134,7 +131,7 @@ def add_wing(parser, modal: bool = True) -> None:
     """--wing, and for the modal model --modes, --zeta, --lag-kinematics."""
     parser.add_argument(
         "--wing",
-        type=Path,
+        type=non_empty_path,
         metavar="FILE.toml",
         help="wing definition ([wing], [modes], [kinematics], [damping]; see "
         "examples/hawkmoth.toml); default: the paper's Table 2 baseline",
@@ -190,8 +187,17 @@ def wing_from_args(args):
     return wing
 
 
+def non_empty_path(text: str) -> Path:
+    """An argparse type: a non-empty path (an empty one would silently mean the working folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must be a path, not empty (use . for this folder)")
+    return Path(text)
+
+
 def add_out(parser, default: str, what: str) -> None:
-    parser.add_argument("--out", type=Path, default=Path(default), metavar="PATH", help=what)
+    parser.add_argument(
+        "--out", type=non_empty_path, default=Path(default), metavar="PATH", help=what
+    )
 
 
 def add_quiet(parser) -> None:

@@ -80,7 +80,7 @@ def add_arguments(parser) -> None:
     )
     parser.add_argument(
         "--hawkmoth",
-        type=Path,
+        type=options.non_empty_path,
         metavar="FILE.toml",
         help="the hawkmoth wing judged over Manduca's box (default examples/hawkmoth.toml)",
     )
@@ -200,7 +200,7 @@ def run(args) -> int:
 
     settings = _settings(args)
     runner = run_locally
-    if args.scheduler:
+    if args.scheduler is not None:
         from ..cluster import dask_runner
         from ..sweep import check_scheduler
 

@@ -59,7 +59,11 @@ def add_arguments(parser) -> None:
         "homogenised run from a tip perturbation)",
     )
     parser.add_argument(
-        "--out", type=Path, default=Path("runs/wing.rrd"), metavar="FILE.rrd", help="the recording"
+        "--out",
+        type=options.non_empty_path,
+        default=Path("runs/wing.rrd"),
+        metavar="FILE.rrd",
+        help="the recording",
     )
 
 

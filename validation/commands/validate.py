@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from flapwing.modal.errors import ParameterError
 
 from .. import outputs
@@ -30,7 +28,10 @@ def add_arguments(parser) -> None:
         help="case name (repeatable); default: all named cases",
     )
     parser.add_argument(
-        "--cases-file", type=Path, metavar="FILE.toml", help="TOML file of extra [[case]] entries"
+        "--cases-file",
+        type=options.non_empty_path,
+        metavar="FILE.toml",
+        help="TOML file of extra [[case]] entries",
     )
     parser.add_argument("--quick", action="store_true", help="N = 10, 20, 40 instead of 20, 40, 80")
     parser.add_argument(
@@ -60,7 +61,7 @@ def run(args) -> int:
     for name in args.case or []:
         if name not in known:
             raise ParameterError("--case", name, f"unknown case; choose from {', '.join(known)}")
-    if args.scheduler:
+    if args.scheduler is not None:
         check_scheduler(args.scheduler)
     outputs.check_folder(args.out)
     with outputs.output_folder(args.out) as out:
