@@ -372,3 +372,12 @@ def test_a_diverged_simulation_exits_3_with_one_line_and_no_file(tmp_path):
     assert len(lines) == 1 and lines[0].startswith("flapwing: diverged: ")
     assert "N = 10" in lines[0] and "h = " in lines[0] and "t = " in lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_summary_lines_print_large_multipliers_in_exponent_form():
+    # fixed decimals near 1, where a verdict is read off; a growth of 1e30 as 1.2e+30, not as
+    # a 31-digit number
+    from flapwing.validation.commands.options import multiplier_text
+
+    assert multiplier_text(1.0000012, 6) == "1.000001"
+    assert multiplier_text(1.25e30, 3) == "1.250e+30"

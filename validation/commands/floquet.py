@@ -30,7 +30,7 @@ def run(args) -> int:
     return options.emit(
         record,
         args.json,
-        f"max|mu| = {result.max_multiplier:.8f}  growth/period = "
+        f"max|mu| = {options.multiplier_text(result.max_multiplier, 8)}  growth/period = "
         f"{result.growth_per_period:.6g}  {verdict}  (Phi = {args.phi:g} deg, "
         f"s = {args.ratio:g}, Theta = {args.theta:g} deg)",
     )

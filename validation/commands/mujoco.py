@@ -88,5 +88,5 @@ def run(args) -> int:
         record,
         args.json,
         f"MuJoCo chain N = {args.segments} ({result.method}): "
-        f"max|mu| = {result.max_multiplier:.6f}, {verdict}",
+        f"max|mu| = {options.multiplier_text(result.max_multiplier, 6)}, {verdict}",
     )

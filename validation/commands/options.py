@@ -245,6 +245,11 @@ def stderr_line(message: str) -> None:
     print(message, file=sys.stderr)
 
 
+def multiplier_text(value: float, decimals: int) -> str:
+    """max|mu| for a summary line: fixed decimals near 1, where verdicts are read, else 1.2e+34."""
+    return f"{value:.{decimals}f}" if value < 1e4 else f"{value:.{decimals}e}"
+
+
 __all__ = [
     "quantity",
     "described",
@@ -263,4 +268,5 @@ __all__ = [
     "emit",
     "write_and_print",
     "stderr_line",
+    "multiplier_text",
 ]
