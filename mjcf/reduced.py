@@ -21,6 +21,7 @@ unreduced continuous-time map at spot checks (validation/chain_diagram.py).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -95,15 +96,7 @@ class ChainModes:
             chain in its modal coordinates if the basis would hold more than
             WHOLE_CHAIN_FRACTION of its coordinates.
         """
-        count = min(
-            qty.Quantity("reduced chain modes", 1, 1000, integer=True)(modes, "modes"),
-            self.shapes.shape[1],
-        )
-        basis = self.shapes[:, :count]
-        if ritz_tolerance is not None:
-            basis = np.hstack([basis, self.static_corrections(count, ritz_tolerance)])
-        if basis.shape[1] > WHOLE_CHAIN_FRACTION * self.shapes.shape[1]:
-            basis = self.shapes
+        basis = self.basis(modes, ritz_tolerance)
         system = self.system
         stiffness, mass = basis.T @ system.elastic_stiffness @ basis, basis.T @ system.mass @ basis
         values, vectors = scipy.linalg.eigh(stiffness, mass)
@@ -123,6 +116,33 @@ class ChainModes:
             np.array([project(e) for e in system.euler]),
             np.array([zero, zero, zero]),
         )
+
+    def basis(
+        self, modes: int = RETAINED_MODES, ritz_tolerance: float | None = RITZ_TOLERANCE
+    ) -> np.ndarray:
+        """The columns :meth:`reduced` projects onto (same parameters), shape (2N, k)."""
+        count = min(
+            qty.Quantity("reduced chain modes", 1, 1000, integer=True)(modes, "modes"),
+            self.shapes.shape[1],
+        )
+        basis = self.shapes[:, :count]
+        if ritz_tolerance is not None:
+            basis = np.hstack([basis, self.static_corrections(count, ritz_tolerance)])
+        if basis.shape[1] > WHOLE_CHAIN_FRACTION * self.shapes.shape[1]:
+            return self.shapes
+        return basis
+
+    def lowest_truncated_frequency(
+        self, modes: int = RETAINED_MODES, ritz_tolerance: float | None = RITZ_TOLERANCE
+    ) -> float:
+        """The lowest nonrotating frequency (s = 1, over omega_w1) outside the kept modes.
+
+        At s the truncated modes lie at s times it, in flap frequencies; inf where the basis
+        is the whole chain.
+        """
+        if self.basis(modes, ritz_tolerance).shape[1] == self.shapes.shape[1]:
+            return math.inf
+        return float(self.frequencies[min(modes, self.shapes.shape[1])])
 
     def static_corrections(self, modes: int, tolerance: float) -> np.ndarray:
         """M-orthonormal directions of K_e^-1 T V_s outside the lowest ``modes`` modes.

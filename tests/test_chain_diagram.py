@@ -11,10 +11,11 @@ import pytest
 from flapwing.mjcf.estimators import chain_floquet
 from flapwing.mjcf.reduced import chain_modes
 from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.diagram import StabilityDiagram
 from flapwing.modal.drive_terms import drive_terms
 from flapwing.modal.frame_stiffness import FrameRateStiffness
 from flapwing.modal.wing import baseline
-from flapwing.validation.chain_diagram import compute_chain_diagram, extrapolate
+from flapwing.validation.chain_diagram import compute_chain_diagram, extrapolate, resolved_points
 from flapwing.validation.cli import main
 from flapwing.validation.extrapolation import richardson
 
@@ -43,6 +44,26 @@ def test_a_basis_of_most_of_the_chain_is_the_whole_chain():
     assert modes.reduced(modes=8, ritz_tolerance=1e-6).mass.shape[0] == 17  # a true reduction
 
 
+def test_points_below_the_basis_reach_are_not_resolved():
+    # validation.chain_diagram.BASIS_REACH = 10: at N = 40 the lowest truncated nonrotating
+    # frequency is omega_17 = 63.4 omega_w1, so below s = 10/63.4 = 0.158 the truncated modes
+    # lie within 10 flap frequencies and a point is not resolved whatever its max|mu| (at
+    # s = 1/30 a point of max|mu| = 13.6 was measured 2.6e-3 off); at N = 20 the basis is the
+    # whole chain and nothing is truncated
+    assert chain_modes(baseline(), 20).lowest_truncated_frequency() == np.inf
+    reach = chain_modes(baseline(), 40).lowest_truncated_frequency()
+    assert reach == pytest.approx(63.44, abs=0.01)
+    ratios, strokes = np.array([0.1, 0.15, 0.16, 0.5]), np.array([30.0, 90.0])
+    values = np.ones((4, 2))
+    values[3, 1] = 150.0  # above RESOLVED_MAX_MULTIPLIER
+    diagrams = [
+        StabilityDiagram(strokes, ratios, values, np.ones((4, 2), int), {"basis_minimum_ratio": r})
+        for r in (0.0, 10.0 / reach)
+    ]
+    expected = np.array([[False, False], [False, False], [True, True], [True, False]])
+    np.testing.assert_array_equal(resolved_points(diagrams), expected)
+
+
 def test_reduced_chain_point_equals_the_unreduced_map():
     # the feathering validation point at N = 20: the chain's default basis (there the whole
     # chain, mjcf.reduced) through the adiabatic kernel against the continuous-time map by
@@ -67,7 +88,8 @@ def test_chain_diagram_extrapolates_each_point_and_resumes(tmp_path):
         limit = np.exp(max(0.0, richardson(list(column), 1.0)[0]))
         assert first.max_multiplier[index] == pytest.approx(limit, rel=1e-14)
     assert (by_segments > 1.0 + 1e-5).any() and (by_segments < 1.0 + 1e-10).any()  # both verdicts
-    # resolved: max|mu| <= 100 at every N (validation.chain_diagram.RESOLVED_MAX_MULTIPLIER)
+    # resolved: max|mu| <= 100 at every N (validation.chain_diagram.RESOLVED_MAX_MULTIPLIER);
+    # s >= 0.7 is above every basis's reach (N = 40: s >= 0.158)
     resolved = first.arrays["resolved"]
     assert np.array_equal(resolved, (by_segments <= 100.0).all(axis=0))
     assert first.metadata["resolved_fraction"] == pytest.approx(resolved.mean())

@@ -13,9 +13,10 @@ are not monotone.
 The output is a modal-style diagram (``diagram.npz`` / ``.json``) with the extra arrays
 ``max_multiplier_by_segments`` (len(segments), ratios, strokes), ``segments``,
 ``observed_order`` (NaN where not observed) and ``resolved``: False where max|mu| exceeds
-RESOLVED_MAX_MULTIPLIER at some N. There the verdict holds but the number does not converge in
-N, and at N >= 40 the reduced basis is not within the 1e-3 truncation target
-(docs/where_the_paper_is_wrong.md, section 2).
+RESOLVED_MAX_MULTIPLIER at some N, or s lies below some N's ``basis_minimum_ratio`` (the
+truncated modes within BASIS_REACH flap frequencies). There the verdict holds but the number
+converges neither in N nor, at N >= 40, in the basis (docs/where_the_paper_is_wrong.md,
+section 2).
 """
 
 from __future__ import annotations
@@ -52,6 +53,14 @@ FALLBACK_ORDER = 1.0  # the chain's measured order in N with feathering or coupl
 # The spot checks assert the truncation target below it and compare verdicts above; a chain
 # diagram marks the points above it at any N as not resolved (array ``resolved``).
 RESOLVED_MAX_MULTIPLIER = 100.0
+# Below s = BASIS_REACH / omega_(r+1) (the lowest truncated nonrotating frequency over
+# omega_w1, mjcf.reduced.ChainModes.lowest_truncated_frequency) the truncated modes lie within
+# BASIS_REACH flap frequencies and the reduced basis is not trusted: the point is not resolved
+# either. Measured at N = 40 against the whole chain (omega_17 = 63.4; Theta = 0 and 120 deg,
+# Phi = 15..180 deg): at s = 1/30 (reach 2.1) a point of max|mu| = 13.6 is 2.6e-3 off; at
+# s = 1/15 and 0.1 (4.2, 6.3) every point with max|mu| <= 100 is within 3e-8 and at s >= 0.2
+# within 2e-7 (docs/where_the_paper_is_wrong.md, section 2). 10 leaves a margin of 1.6 on 6.3.
+BASIS_REACH = 10.0
 # The wing's entries that only the modal model reads: the chain has its own modes and lag
 # kinematics and refuses damping (mjcf.damping.require_undamped), so they are not recorded
 MODAL_ONLY_FIELDS = ("bending_modes", "torsion_modes", "lag_kinematics", "damping")
@@ -135,10 +144,15 @@ def segment_diagram(
         wing, feather_stroke_deg, segments, modes, flap_strokes_deg, ratios, settings
     )
     metadata["reduction"]["size"] = reduced.mass.shape[0]
+    # derived from the inputs above, so not part of the fingerprint
+    minimum_ratio = BASIS_REACH / modes.lowest_truncated_frequency()
     final = out / f"chain_N{segments}.npz"
     if final.exists():
         done = StabilityDiagram.load(final)
         if {k: done.metadata.get(k) for k in metadata} == metadata:
+            if done.metadata.get("basis_minimum_ratio") != minimum_ratio:  # an older file
+                done.metadata["basis_minimum_ratio"] = minimum_ratio
+                done.save(final)
             return done
     stiffness = FrameRateStiffness(
         reduced, wing.kinematics, feather_stroke_deg, float(np.max(flap_strokes_deg))
@@ -153,9 +167,29 @@ def segment_diagram(
         progress,
         runner=runner,
     )
+    diagram.metadata["basis_minimum_ratio"] = minimum_ratio
     diagram.save(final)
     (out / f"chain_N{segments}.partial.npz").unlink(missing_ok=True)
     return diagram
+
+
+def resolved_points(diagrams) -> np.ndarray:
+    """Where every N's max|mu| is at most RESOLVED_MAX_MULTIPLIER and its basis is trusted.
+
+    Parameters
+    ----------
+    diagrams : sequence of StabilityDiagram
+        The per-N diagrams (:func:`segment_diagram`; metadata ``basis_minimum_ratio``).
+
+    Returns
+    -------
+    ndarray of bool, shape (ratios, strokes)
+    """
+    resolved = np.ones(diagrams[0].max_multiplier.shape, dtype=bool)
+    for diagram in diagrams:
+        resolved &= diagram.max_multiplier <= RESOLVED_MAX_MULTIPLIER
+        resolved &= (diagram.ratios >= diagram.metadata["basis_minimum_ratio"])[:, None]
+    return resolved
 
 
 def extrapolate(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -255,7 +289,7 @@ def compute_chain_diagram(
         )
     by_segments = np.array([d.max_multiplier for d in diagrams])
     limit, order = extrapolate(by_segments)
-    resolved = (by_segments <= RESOLVED_MAX_MULTIPLIER).all(axis=0)
+    resolved = resolved_points(diagrams)
     metadata = {
         **{
             k: v

@@ -94,8 +94,8 @@ def _regions(record: dict, model: str, reference: str) -> list[str]:
 
 def _spot_table(spot: dict) -> list[str]:
     lines = [
-        "| N | points | max rel. error of max\\|μ\\| (all / max\\|μ\\| ≤ 100) | median | "
-        "truncation alone, max | over 1e-3 (all / ≤ 100) | verdicts agree (near boundary) | "
+        "| N | points | max rel. error of max\\|μ\\| (all / resolved) | median | "
+        "truncation alone, max | over 1e-3 (all / resolved) | verdicts agree (near boundary) | "
         "Magnus not converged |",
         "|---|---|---|---|---|---|---|---|",
     ]

@@ -44,7 +44,7 @@ from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition
 from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS, magnus_monodromy
 from flapwing.modal.wing import WingDefinition
 
-from .chain_diagram import RESOLVED_MAX_MULTIPLIER
+from .chain_diagram import RESOLVED_MAX_MULTIPLIER, resolved_points
 from .chain_points import STEP_LADDER, chain_multiplier, rollout_fit
 from .extrapolation import richardson
 from .sweep import WorkItem, raise_recorded
@@ -396,6 +396,7 @@ def compare(
     any_diagram = diagrams[segments[0]]
     strokes, ratios = any_diagram.flap_strokes_deg, any_diagram.ratios
     first_values = diagrams[segments[0]].max_multiplier
+    resolved = resolved_points([diagrams[n] for n in segments])  # as the chain diagram's
     points, by_segments = [], {}
     for checked, n in zip(checked_points(strokes, ratios, plan, first_values), segments):
         diagram = diagrams[n]
@@ -420,6 +421,7 @@ def compare(
                     "reduced_unstable": bool(reduced > 1.0 + epsilon),
                     "whole_unstable": bool(whole > 1.0 + epsilon),
                     "near_boundary": bool(near[row, column]),
+                    "resolved": bool(resolved[row, column]),
                     "magnus_steps": record["magnus_steps"],
                     "magnus_error": record["magnus_error"],
                     "magnus_converged": record["magnus_converged"],
@@ -476,9 +478,9 @@ def summarise(rows: list) -> dict:
         ``max_truncation_error``, ``over_tolerance`` (relative error above
         TRUNCATION_TOLERANCE), ``verdicts_agree``, ``near_boundary``,
         ``near_boundary_agree``, ``unconverged_magnus``, and the same errors restricted to
-        points with max|mu| <= RESOLVED_MAX_MULTIPLIER (``resolved``), where max|mu| is a
-        resolved number and its relative error a meaningful measure; ``{"points": 0}`` for
-        an empty list.
+        the points the chain diagram marks resolved (``resolved``;
+        validation.chain_diagram.resolved_points), where max|mu| is a converged number and
+        its relative error a meaningful measure; ``{"points": 0}`` for an empty list.
     """
     if not rows:
         return {"points": 0}
@@ -503,5 +505,5 @@ def summarise(rows: list) -> dict:
         "near_boundary": len(near),
         "near_boundary_agree": sum(r["reduced_unstable"] == r["whole_unstable"] for r in near),
         "unconverged_magnus": sum(not r["magnus_converged"] for r in rows),
-        "resolved": errors([r for r in rows if r["whole_chain"] <= RESOLVED_MAX_MULTIPLIER]),
+        "resolved": errors([r for r in rows if r["resolved"]]),
     }
