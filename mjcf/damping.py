@@ -47,8 +47,8 @@ JOINT_DAMPING_INSTEAD = (
     "wing and give the joint damping ratio instead (--joint-damping ZETA_W1)"
 )
 UNDAMPED_ONLY = (
-    "the chain's frame-rate identification (chain diagrams, buckling) is undamped; remove "
-    "[damping] from the wing"
+    "the chain's frame-rate identification (chain diagrams) is undamped; remove [damping] "
+    "from the wing"
 )
 
 

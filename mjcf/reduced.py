@@ -120,7 +120,19 @@ class ChainModes:
     def basis(
         self, modes: int = RETAINED_MODES, ritz_tolerance: float | None = RITZ_TOLERANCE
     ) -> np.ndarray:
-        """The columns :meth:`reduced` projects onto (same parameters), shape (2N, k)."""
+        """The columns :meth:`reduced` projects onto.
+
+        Parameters
+        ----------
+        modes, ritz_tolerance
+            As for :meth:`reduced`.
+
+        Returns
+        -------
+        ndarray, shape (2N, k)
+            The lowest ``modes`` modes and their static corrections, or every mode where
+            that would be more than WHOLE_CHAIN_FRACTION of the chain.
+        """
         count = min(
             qty.Quantity("reduced chain modes", 1, 1000, integer=True)(modes, "modes"),
             self.shapes.shape[1],
@@ -137,8 +149,16 @@ class ChainModes:
     ) -> float:
         """The lowest nonrotating frequency (s = 1, over omega_w1) outside the kept modes.
 
-        At s the truncated modes lie at s times it, in flap frequencies; inf where the basis
-        is the whole chain.
+        Parameters
+        ----------
+        modes, ritz_tolerance
+            As for :meth:`reduced`.
+
+        Returns
+        -------
+        float
+            omega_(r+1) / omega_w1 at s = 1; at s the truncated modes lie at s times it, in
+            flap frequencies. inf where the basis is the whole chain.
         """
         if self.basis(modes, ritz_tolerance).shape[1] == self.shapes.shape[1]:
             return math.inf

@@ -247,7 +247,8 @@ class AdiabaticMethod:
         Raises
         ------
         ParameterError
-            If an eliminated mode is not stiff against the drive at this step count.
+            If an eliminated mode is not stiff against the drive at this step count, or every
+            mode is eliminated (there is no retained system).
         """
         table = self.schedule(int(steps))
         coefficients, flows, sizes, counts = self._setup(
@@ -275,7 +276,8 @@ class AdiabaticMethod:
     def evaluate(
         self, steps: int, phi: np.ndarray, s2: np.ndarray, cutoff: float | None = None
     ) -> np.ndarray:
-        """max|mu| over T at points of one step count (-1 where elimination was refused).
+        """max|mu| over T at points of one step count (-1 where elimination was refused, 1 where
+        every mode is eliminated).
 
         Parameters
         ----------

@@ -65,10 +65,10 @@ def exact_flows(lam: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     length = lengths[None, :, None]
     z = lam[:, None, :] * length**2
     root = np.sqrt(np.abs(z))
-    # both branches are evaluated everywhere: cosh of a stiff mode's root may overflow unused
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        c = np.where(z > 0, np.cos(root), np.cosh(root))
-        sx = np.where(z > 0, np.sin(root), np.sinh(root)) / root
+    unstable_root = np.where(z < 0, root, 0.0)  # cosh of a stiff mode's root would overflow
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c = np.where(z > 0, np.cos(root), np.cosh(unstable_root))
+        sx = np.where(z > 0, np.sin(root), np.sinh(unstable_root)) / root
     small = np.abs(z) < 1e-2  # series of cos(sqrt z), sin(sqrt z)/sqrt z: no cancellation
     if small.any():
         zs = z[small]

@@ -46,8 +46,8 @@ class FrameRateStiffness(TabulatedStiffness):
     # Theta = 150 deg): every strongly unstable point is refined
     refine_above = 1.25
     # A tenth of the chain diagrams' 1e-3 truncation target (validation/chain_diagram.py):
-    # 1e-5 made the 121 x 121 N = 20 sweep at Theta = 120 deg 172 s instead of 124 s and left
-    # the largest error over its 100 spot checks at 9.7e-6 either way
+    # against 1e-5, the 121 x 121 N = 20 sweep at Theta = 120 deg takes 115 s instead of 172 s
+    # and resolved values move by at most 1.7e-4 (docs/floquet_method.md, section 5)
     refine_tolerance = 1e-4
 
     def __init__(

@@ -198,7 +198,7 @@ BAD_INPUTS = (
     BadInput(
         "chain diagram of a damped wing",
         ("diagram", "--model", "chain", "--grid", "5", "--wing", WING, "--out", "d"),
-        "remove [damping] from the wing",
+        "frame-rate identification (chain diagrams) is undamped",
         _write(WING, "[damping]\nzeta = 0.02\n"),
     ),
     BadInput(

@@ -225,18 +225,30 @@ def test_agrees_with_the_splitting_method_at_random_points(modes):
 
 
 def test_a_point_with_every_mode_eliminated_is_neutral():
-    # at (0 deg, 50) and (90 deg, 1000) (the diagram's ratio range reaches 1000) even the first
-    # mode, omega_1 ~ s, lies above the cutoff (12 and 20 steps per pi: omega_e < 40), so every
-    # mode is eliminated and none is integrated: the point is neutral, |mu| = 1 exactly, as the
-    # splitting method finds to round-off (ROUND_OFF), and the paper's 2 zeta I gives
-    # e^(-2 pi zeta). At (180 deg, 50) the first mode is still retained (32 steps per pi).
-    points = [(0.0, 50.0), (90.0, 1000.0), (180.0, 50.0)]
-    undamped = _max_mu(_stiffness((8, 4)), points)
-    assert np.array_equal(undamped[:2], [1.0, 1.0])
-    np.testing.assert_allclose(undamped, 1.0, rtol=0.0, atol=ROUND_OFF)
-    splitting = _max_mu(_stiffness((8, 4)), points, SPLITTING)
-    np.testing.assert_allclose(splitting, 1.0, rtol=0.0, atol=ROUND_OFF)
-    damped = _max_mu(_stiffness((8, 4), damping=ModalDamping(0.02)), points[:2])
+    # s up to 1000 is a valid diagram ratio. At (90 deg, 1000) the rule's 24 steps over T = pi
+    # put the cutoff at omega_e = 42 while omega_1 ~ s, so every mode is eliminated and none is
+    # integrated (retained size 0, checked): the point is neutral, |mu| = 1 exactly, as the
+    # splitting method finds to round-off (ROUND_OFF); the paper's 2 zeta I gives
+    # e^(-2 pi zeta). Also with the time-reversible path (Theta = 0) and the MuJoCo chain (N = 20,
+    # whole). At (180 deg, 50), 32 steps: omega_e = 58 > 50, one mode retained, as before.
+    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.modal.frame_stiffness import FrameRateStiffness
+
+    wing = baseline()
+    chain = FrameRateStiffness(chain_modes(wing, 20).reduced(), wing.kinematics, 120.0)
+    for stiffness in (_stiffness((8, 4)), _stiffness((8, 4), theta=0.0), chain):
+        method = AdiabaticMethod(stiffness)
+        steps = int(method.steps_for(np.array([90.0]))[0])
+        setup = method._setup(
+            method.schedule(steps), np.radians([90.0]), np.array([1e6]), method.cutoff(steps)
+        )
+        assert setup[2][0] == 0  # no retained mode
+        assert _max_mu(stiffness, [(90.0, 1000.0)])[0] == 1.0
+    points = [(90.0, 1000.0), (180.0, 50.0)]
+    for settings in (ADIABATIC, SPLITTING):
+        values = _max_mu(_stiffness((8, 4)), points, settings)
+        np.testing.assert_allclose(values, 1.0, rtol=0.0, atol=ROUND_OFF)
+    damped = _max_mu(_stiffness((8, 4), damping=ModalDamping(0.02)), points[:1])
     np.testing.assert_allclose(damped, math.exp(-2.0 * math.pi * 0.02), rtol=1e-14)
 
 
@@ -248,8 +260,9 @@ def test_reduced_chain_through_both_methods():
     # of the first (Eq. 36: 5e-3). The step rule, fitted on Eq. 36, was measured 2.2e-5 off
     # at (150, 1.0) and 1.6e-4 of ln max|mu| at (120, 0.43), where the chain diverges
     # (max|mu| ~ 9e5); the a posteriori refinement of every point above 1.25 brings them to
-    # the chain's refine_tolerance (1e-4, a change between doublings; measured within 2e-5
-    # here): checked at RULE_TOLERANCE on max|mu| itself. The splitting
+    # the chain's refine_tolerance (1e-4 between doublings, which does not bound the error;
+    # the refined values were measured within 2e-5 of the reference): checked at
+    # RULE_TOLERANCE on max|mu| itself, as measured. The splitting
     # reference is within 1e-13 of DOP853 at these points. The (150, 1.0) point also needs the
     # validity bump: at the rule's N = 32 an eliminated mode is too soft for the drive.
     from flapwing.mjcf.reduced import chain_modes
@@ -272,8 +285,10 @@ def test_deep_points_are_refined_until_the_growth_converges():
     # rule's 32 steps per pi give 1.4e161 (4.2x); the refinement doubles until two values
     # agree to the chain's refine_tolerance, 1e-4: 256 and 512 steps over T (change 3.5e-5;
     # 512 is 5.6e-7 from 1024, and 2.4e-7 from the unreduced map by 4th-order Magnus at
-    # 4096 steps, whose own change from 2048 is 4.8e-6, so its error is ~3e-7). Checked at
-    # 2e-5: the kernel's 1e-5 target plus the reference's error, with a margin of 2.
+    # 4096 steps, whose own change from 2048 is 4.8e-6, so its error is ~3e-7). A change
+    # below the tolerance does not bound the error (docs/floquet_method.md, section 5), so
+    # the check is on the measured value: 2e-5, 80 times the error measured here and a fifth
+    # of the tolerance, so that a refinement stopping one doubling early fails it.
     from flapwing.mjcf.reduced import chain_modes
     from flapwing.modal.frame_form import magnus_monodromy
     from flapwing.modal.frame_stiffness import FrameRateStiffness

@@ -98,6 +98,17 @@ def test_chain_diagram_extrapolates_each_point_and_resumes(tmp_path):
     again = compute_chain_diagram(baseline(), 120.0, (10, 20, 40), tmp_path, strokes, ratios)
     assert {p.name: p.stat().st_mtime_ns for p in tmp_path.glob("chain_N*.npz")} == files
     np.testing.assert_array_equal(again.max_multiplier, first.max_multiplier)
+    ratios_by_n = first.metadata["basis_minimum_ratio_by_segments"]
+    assert ratios_by_n["10"] == ratios_by_n["20"] == 0.0 and ratios_by_n["40"] > 0.15
+    # a file written before basis_minimum_ratio existed gets it back, its values untouched
+    older = StabilityDiagram.load(tmp_path / "chain_N40.npz")
+    del older.metadata["basis_minimum_ratio"]
+    older.save(tmp_path / "chain_N40.npz")
+    compute_chain_diagram(baseline(), 120.0, (10, 20, 40), tmp_path, strokes, ratios)
+    restored = StabilityDiagram.load(tmp_path / "chain_N40.npz")
+    assert restored.metadata["basis_minimum_ratio"] == ratios_by_n["40"]
+    np.testing.assert_array_equal(restored.max_multiplier, older.max_multiplier)
+    np.testing.assert_array_equal(restored.steps, older.steps)
 
 
 def test_extrapolation_of_stable_points_stays_on_the_unit_circle():

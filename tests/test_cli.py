@@ -381,3 +381,14 @@ def test_summary_lines_print_large_multipliers_in_exponent_form():
 
     assert multiplier_text(1.0000012, 6) == "1.000001"
     assert multiplier_text(1.25e30, 3) == "1.250e+30"
+
+
+def test_an_unwritable_result_file_is_one_line_naming_it(tmp_path):
+    # diagram.npz taken by a folder: the atomic rename fails; exit 2, the file named, no trace
+    (tmp_path / "d" / "diagram.npz").mkdir(parents=True)
+    result = run("diagram", "--grid", "2", "--quiet", "--out", str(tmp_path / "d"), check=False)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        f"flapwing: error: {tmp_path / 'd' / 'diagram.npz'}: Is a directory (cannot read or "
+        "write it)"
+    ]

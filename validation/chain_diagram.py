@@ -59,7 +59,8 @@ RESOLVED_MAX_MULTIPLIER = 100.0
 # either. Measured at N = 40 against the whole chain (omega_17 = 63.4; Theta = 0 and 120 deg,
 # Phi = 15..180 deg): at s = 1/30 (reach 2.1) a point of max|mu| = 13.6 is 2.6e-3 off; at
 # s = 1/15 and 0.1 (4.2, 6.3) every point with max|mu| <= 100 is within 3e-8 and at s >= 0.2
-# within 2e-7 (docs/where_the_paper_is_wrong.md, section 2). 10 leaves a margin of 1.6 on 6.3.
+# within 2e-7 (docs/where_the_paper_is_wrong.md, section 2). 10 is deliberately conservative:
+# 4.8 times the reach that failed, 2.4 times the lowest that passed.
 BASIS_REACH = 10.0
 # The wing's entries that only the modal model reads: the chain has its own modes and lag
 # kinematics and refuses damping (mjcf.damping.require_undamped), so they are not recorded
@@ -139,13 +140,13 @@ def segment_diagram(
         The block runner.
     """
     modes = chain_modes(wing, segments, hinge_order)
-    reduced = modes.reduced()
+    reduced = modes.reduced(RETAINED_MODES, RITZ_TOLERANCE)
     metadata = chain_metadata(
         wing, feather_stroke_deg, segments, modes, flap_strokes_deg, ratios, settings
     )
     metadata["reduction"]["size"] = reduced.mass.shape[0]
     # derived from the inputs above, so not part of the fingerprint
-    minimum_ratio = BASIS_REACH / modes.lowest_truncated_frequency()
+    minimum_ratio = BASIS_REACH / modes.lowest_truncated_frequency(RETAINED_MODES, RITZ_TOLERANCE)
     final = out / f"chain_N{segments}.npz"
     if final.exists():
         done = StabilityDiagram.load(final)
@@ -294,7 +295,17 @@ def compute_chain_diagram(
         **{
             k: v
             for k, v in diagrams[-1].metadata.items()
-            if k not in ("segments", "elapsed_seconds", "resumed_rows", "refinement_capped_points")
+            if k
+            not in (
+                "segments",
+                "elapsed_seconds",
+                "resumed_rows",
+                "refinement_capped_points",
+                "basis_minimum_ratio",
+            )
+        },
+        "basis_minimum_ratio_by_segments": {
+            str(n): d.metadata["basis_minimum_ratio"] for n, d in zip(segments, diagrams)
         },
         "segments": list(segments),
         "extrapolation": {

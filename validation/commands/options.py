@@ -246,7 +246,8 @@ def stderr_line(message: str) -> None:
 
 
 def multiplier_text(value: float, decimals: int) -> str:
-    """max|mu| for a summary line: fixed decimals near 1, where verdicts are read, else 1.2e+34."""
+    """max|mu| for a summary line: fixed decimals below 1e4, where verdicts are read, else
+    scientific with as many decimals (1.25000000e+30)."""
     return f"{value:.{decimals}f}" if value < 1e4 else f"{value:.{decimals}e}"
 
 
