@@ -225,12 +225,12 @@ def test_agrees_with_the_splitting_method_at_random_points(modes):
 
 
 def test_a_point_with_every_mode_eliminated_is_neutral():
-    # s up to 1000 is a valid diagram ratio. At (90 deg, 1000) the rule's 24 steps over T = pi
-    # put the cutoff at omega_e = 42 while omega_1 ~ s, so every mode is eliminated and none is
-    # integrated (retained size 0, checked): the point is neutral, |mu| = 1 exactly, as the
-    # splitting method finds to round-off (ROUND_OFF); the paper's 2 zeta I gives
-    # e^(-2 pi zeta). Also with the time-reversible path (Theta = 0) and the MuJoCo chain (N = 20,
-    # whole). At (180 deg, 50), 32 steps: omega_e = 58 > 50, one mode retained, as before.
+    # s up to 1000 is a valid diagram ratio. At (90 deg, 50) the rule's 24 steps over T = pi
+    # put the cutoff at omega_e = 42 while omega_1 ~ 0.99 s, so every mode is eliminated and
+    # none is integrated (retained size 0, checked): the point is neutral, |mu| = 1 exactly, as
+    # the splitting method finds to round-off (ROUND_OFF); the paper's 2 zeta I gives
+    # e^(-2 pi zeta). Also with the time-reversible path (Theta = 0), the MuJoCo chain (N = 20,
+    # whole) and at s = 1000. At (180 deg, 50), 32 steps: omega_e = 58, one mode retained.
     from flapwing.mjcf.reduced import chain_modes
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 
@@ -240,11 +240,11 @@ def test_a_point_with_every_mode_eliminated_is_neutral():
         method = AdiabaticMethod(stiffness)
         steps = int(method.steps_for(np.array([90.0]))[0])
         setup = method._setup(
-            method.schedule(steps), np.radians([90.0]), np.array([1e6]), method.cutoff(steps)
+            method.schedule(steps), np.radians([90.0]), np.array([2500.0]), method.cutoff(steps)
         )
         assert setup[2][0] == 0  # no retained mode
-        assert _max_mu(stiffness, [(90.0, 1000.0)])[0] == 1.0
-    points = [(90.0, 1000.0), (180.0, 50.0)]
+        assert np.array_equal(_max_mu(stiffness, [(90.0, 50.0), (90.0, 1000.0)]), [1.0, 1.0])
+    points = [(90.0, 50.0), (180.0, 50.0)]
     for settings in (ADIABATIC, SPLITTING):
         values = _max_mu(_stiffness((8, 4)), points, settings)
         np.testing.assert_allclose(values, 1.0, rtol=0.0, atol=ROUND_OFF)
