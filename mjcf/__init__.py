@@ -8,8 +8,9 @@ common result, ``MujocoFloquet``), continuous (the
 continuous-time linearised map), stepped (MuJoCo's time-stepped map), subspace (restarted
 rollouts), linear (rotating frequencies), damping (joint damping and its modal
 equivalent), reduced (the chain on its lowest modes), diagram (the chain's own stability
-diagrams), buckling (lateral buckling of the chain), messages (MuJoCo's warnings routed into
-Python logging).
+diagrams), chain_sweep (their staged sweep and its shortcuts), adaptive_mesh and
+adaptive_diagram (a diagram computed only near its boundaries), buckling (lateral buckling
+of the chain), messages (MuJoCo's warnings routed into Python logging).
 
 In a fluid (docs/derivations/air_chain.md): fluid (MuJoCo's ellipsoid model on one plate per
 segment, its coefficients, the strip-theory added mass), plate_kinematics (the plates'
@@ -29,8 +30,10 @@ from . import messages
 
 messages.install()
 
+from .adaptive_mesh import AdaptiveMesh  # noqa: E402
 from .buckling import ChainBuckling, chain_critical_load  # noqa: E402
 from .chain import HINGE_ORDERS, ChainLayout, ChainModel, build_chain  # noqa: E402
+from .chain_sweep import ChainShortcuts  # noqa: E402
 from .continuous import continuous_monodromy, identify  # noqa: E402
 from .diagram import compute_chain_diagram  # noqa: E402
 from .estimators import ESTIMATORS, chain_floquet  # noqa: E402
@@ -41,10 +44,12 @@ from .results import MujocoFloquet  # noqa: E402
 __all__ = [
     "ESTIMATORS",
     "HINGE_ORDERS",
+    "AdaptiveMesh",
     "ChainBuckling",
     "ChainLayout",
     "ChainModel",
     "ChainModes",
+    "ChainShortcuts",
     "MujocoFloquet",
     "PrescribedMotion",
     "build_chain",

@@ -245,7 +245,9 @@ class AirColumn:
         float
         """
         growth = self.growth(ratio)
-        return math.inf if growth > LARGEST_GROWTH else math.exp(growth)
+        # numpy's exp, as the diagrams take it of whole arrays: its SIMD loops (AVX-512 on
+        # some CPUs) and the C library's exp can differ in the last bit
+        return math.inf if growth > LARGEST_GROWTH else float(np.exp(growth))
 
 
 def air_column(

@@ -22,6 +22,7 @@ period T) and resumes to the bit.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +39,7 @@ from flapwing.modal.diagram import (
 from flapwing.modal.floquet import refined_multipliers, rule_multipliers
 from flapwing.modal.frame_stiffness import FrameRateStiffness
 
+from .adaptive_mesh import AdaptiveMesh
 from .resolved import skipped_points
 
 
@@ -53,10 +55,14 @@ class ChainShortcuts:
         Start each point at the step count its refused eliminations would reach
         (modal.adiabatic.AdiabaticMethod.unrefused_steps) instead of climbing to it one
         evaluation at a time: the same steps, values within round-off.
+    adaptive : AdaptiveMesh or None
+        Compute only where the verdict needs it, fill the rest from the corners
+        (mjcf/adaptive_diagram.py); None: every mesh point.
     """
 
     skip_unreported: bool = True
     predict_refusals: bool = True
+    adaptive: AdaptiveMesh | None = None
 
     @classmethod
     def none(cls) -> ChainShortcuts:
@@ -66,14 +72,17 @@ class ChainShortcuts:
     @property
     def used(self) -> bool:
         """Whether any shortcut is on (else mjcf.diagram runs the uniform sweep)."""
-        return self.skip_unreported or self.predict_refusals
+        return self.skip_unreported or self.predict_refusals or self.adaptive is not None
 
     def describe(self) -> dict:
         """The settings, JSON-serialisable (part of a diagram's fingerprint)."""
-        return {
+        described = {
             "skip_unreported": self.skip_unreported,
             "predict_refusals": self.predict_refusals,
         }
+        if self.adaptive is not None:  # absent otherwise: the full mesh's inputs are unchanged
+            described["adaptive"] = self.adaptive.describe()
+        return described
 
 
 @dataclass(frozen=True)
@@ -195,6 +204,11 @@ class StagedSweep:
     progress : callable, optional
         progress(message) before each stage, and its ``rows(done, total)`` if it has one.
     points_per_block : int
+    points : ndarray of bool, optional
+        The mesh points computed (default all; an adaptive mesh's level,
+        mjcf/adaptive_mesh.py). The others stay NaN.
+    label : str
+        Appended to the stages' names and checkpoints (an adaptive mesh's level).
     """
 
     def __init__(
@@ -207,13 +221,18 @@ class StagedSweep:
         runner=run_locally,
         progress=None,
         points_per_block: int = POINTS_PER_BLOCK,
+        points: np.ndarray | None = None,
+        label: str = "",
     ):
         self.ladder, self.shortcuts, self.out = ladder, shortcuts, Path(out)
+        self.label = label
         self.flap_strokes_deg, self.ratios = flap_strokes_deg, ratios
         self.shape = (ratios.size, flap_strokes_deg.size)
         self.runner, self.progress = runner, progress
         self.blocks = blocks_of(*self.shape, points_per_block)
         self.stiffnesses = {segment.segments: segment.stiffness for segment in ladder}
+        self.points = np.ones(self.shape, dtype=bool) if points is None else points
+        self.checkpoints: list[Path] = []  # every stage checkpoint opened, for cleaning up
 
     # --- the stages ---------------------------------------------------------------------
     def run(self) -> tuple[dict, dict]:
@@ -226,8 +245,7 @@ class StagedSweep:
         refined : dict of int to ndarray of bool
             The points sent to the refinement at each N.
         """
-        every = np.ones(self.shape, dtype=bool)
-        rule = self._stage("rule", {s.segments: every for s in self.ladder}, refine=False)
+        rule = self._stage("rule", {s.segments: self.points for s in self.ladder}, refine=False)
         over = {
             s.segments: s.stiffness.to_flap_period(rule[s.segments].values) for s in self.ladder
         }
@@ -255,23 +273,28 @@ class StagedSweep:
         return results, refine
 
     def remove_checkpoints(self) -> None:
-        """Delete every stage's checkpoint (once the per-N diagrams are written)."""
-        for path in self.out.glob("chain_N*.*.partial.npz"):
-            if any(path.name.startswith(f"chain_N{s.segments}.") for s in self.ladder):
-                path.unlink(missing_ok=True)
+        """Delete the checkpoints this sweep's stages used (once the per-N diagrams are
+        written); another run's checkpoints in the same folder are left alone."""
+        for path in self.checkpoints:
+            path.unlink(missing_ok=True)
 
     # --- one stage, every N ---------------------------------------------------------------
     def _stage(self, name: str, wanted: dict, refine: bool, inputs: dict | None = None):
         """Compute the ``wanted`` points of every N (checkpointed per N), return them."""
+        name = f"{name}{self.label}"
         if self.progress is not None:
             count = sum(int(w.sum()) for w in wanted.values())
             self.progress(f"chain N = {'/'.join(map(str, wanted))}: {name}, {count} points")
         stores, state, jobs = {}, {}, []
         for segment in self.ladder:
             n = segment.segments
-            metadata = {**segment.metadata, "stage": name}
+            # the points are part of the inputs: an adaptive level's depend on the levels
+            # before it and on the oracle, so a checkpoint of other points is refused
+            metadata = {**segment.metadata, "stage": name, "points": _digest(wanted[n])}
+            path = self.out / f"chain_N{n}.{name}.partial.npz"
+            self.checkpoints.append(path)
             stores[n] = RowCheckpoint(
-                self.out / f"chain_N{n}.{name}.partial.npz",
+                path,
                 fingerprint(metadata, self.flap_strokes_deg, self.ratios),
                 metadata,
                 self.shape,
@@ -343,3 +366,8 @@ class StagedSweep:
         )
         if failed:
             raise RuntimeError(f"{failed} points had a failed eigenvalue computation (LAPACK)")
+
+
+def _digest(points: np.ndarray) -> str:
+    """Sixteen hex digits of a boolean mask of mesh points (part of a stage's fingerprint)."""
+    return hashlib.sha1(np.packbits(points).tobytes()).hexdigest()[:16]

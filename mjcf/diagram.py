@@ -33,6 +33,7 @@ from flapwing.modal.conditions import SolverSettings
 from flapwing.modal.diagram import (
     FORMAT_VERSION,
     StabilityDiagram,
+    fingerprint,
     mesh_axes,
     refinement_metadata,
     run_locally,
@@ -43,6 +44,7 @@ from flapwing.modal.frame_stiffness import FrameRateStiffness
 from flapwing.modal.resolution import resolved_values
 from flapwing.modal.wing import WingDefinition
 
+from .adaptive_diagram import AdaptiveLadder, oracle_diagram
 from .chain import BEND_TWIST
 from .chain_sweep import ChainSegment, ChainShortcuts, StagedSweep
 from .reduced import (
@@ -271,13 +273,12 @@ def extrapolate(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         The observed order used, NaN where the fallback order was used or N converged.
     """
     growth = np.log(np.maximum(values, 1.0))
-    limit = np.empty(values.shape[1:])
+    # beyond float64 at some N: no number to step; NaN at some N: not computed (a filled
+    # point of an adaptive mesh, mjcf/adaptive_diagram.py)
+    limit = np.where(np.isnan(growth).any(axis=0), np.nan, np.inf)
     order = np.full(values.shape[1:], np.nan)
-    for index in np.ndindex(limit.shape):
+    for index in zip(*np.nonzero(np.isfinite(growth).all(axis=0))):
         column = [float(v) for v in growth[(slice(None), *index)]]
-        if not np.all(np.isfinite(column)):  # beyond float64 at some N: no number to step
-            limit[index] = np.inf
-            continue
         limit[index], used, observed = richardson(column, FALLBACK_ORDER)
         if observed and used is not None:
             order[index] = used
@@ -415,15 +416,31 @@ def staged_diagrams(
     ]
     if all(d is not None for d in finished):
         return finished
-    sweep = StagedSweep(ladder, flap_strokes_deg, ratios, shortcuts, out, runner, progress)
-    results, refined = sweep.run()
-    diagrams = []
-    for segment in ladder:
-        diagram = staged_segment_diagram(
-            segment, flap_strokes_deg, ratios, results[segment.segments], refined
-        )
+
+    def to_diagrams(results, refined):
+        return [
+            staged_segment_diagram(s, flap_strokes_deg, ratios, results[s.segments], refined)
+            for s in ladder
+        ]
+
+    if shortcuts.adaptive is None:
+        sweep = StagedSweep(ladder, flap_strokes_deg, ratios, shortcuts, out, runner, progress)
+        diagrams = to_diagrams(*sweep.run())
+    else:
+        oracle = None
+        if shortcuts.adaptive.oracle_modes is not None:
+            oracle = oracle_diagram(
+                wing, feather_stroke_deg, flap_strokes_deg, ratios, settings,
+                shortcuts.adaptive, out,
+                fingerprint(ladder[0].metadata, flap_strokes_deg, ratios), runner,
+            ).unstable  # fmt: skip
+        sweep = AdaptiveLadder(
+            ladder, flap_strokes_deg, ratios, shortcuts, out, runner, progress, to_diagrams,
+            lambda per_n: ladder_diagram(per_n, segments).unstable,
+        )  # fmt: skip
+        diagrams = sweep.run(oracle)
+    for segment, diagram in zip(ladder, diagrams):
         diagram.save(out / f"chain_N{segment.segments}.npz")
-        diagrams.append(diagram)
     sweep.remove_checkpoints()
     return diagrams
 
@@ -506,6 +523,7 @@ def ladder_diagram(diagrams, segments) -> StabilityDiagram:
             str(n): d.metadata["basis_minimum_ratio"] for n, d in zip(segments, diagrams)
         },
         "segments": list(segments),
+        # fractions of the whole mesh: a filled point (adaptive mesh) counts as neither
         "extrapolation": {
             "method": "Richardson in N of ln max|mu| per point, observed order in "
             f"{list(ORDER_RANGE)}, else order {FALLBACK_ORDER:g}",
@@ -522,6 +540,12 @@ def ladder_diagram(diagrams, segments) -> StabilityDiagram:
         "observed_order": order,
         "resolved": resolved,
     }
+    if "computed" in diagrams[-1].arrays:  # an adaptive mesh: the verdict at filled points too
+        arrays.update(
+            computed=diagrams[-1].arrays["computed"],
+            unstable=diagrams[-1].arrays["ladder_unstable"],
+        )
+        metadata["computed_fraction"] = diagrams[-1].metadata["computed_fraction"]
     return StabilityDiagram(
         flap_strokes_deg, ratios, limit, np.zeros_like(diagrams[-1].steps), metadata, arrays
     )

@@ -84,7 +84,13 @@ class StabilityDiagram:
 
     @property
     def unstable(self) -> np.ndarray:
-        """Eq. (43): max|eig Q| > 1 + epsilon."""
+        """Eq. (43): max|eig Q| > 1 + epsilon, or the array ``unstable`` where one is stored.
+
+        An adaptive chain diagram (mjcf/adaptive_diagram.py) stores its verdict, since its
+        filled points have a verdict and no max|mu|.
+        """
+        if "unstable" in self.arrays:
+            return np.asarray(self.arrays["unstable"], dtype=bool)
         return self.max_multiplier > 1.0 + self.epsilon
 
     @property

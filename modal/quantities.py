@@ -192,6 +192,12 @@ CENTRE_OF_PRESSURE = Quantity("centre of pressure behind the leading edge, in ch
 MODE_COUNT = Quantity("number of assumed modes per family", 0, 24, integer=True)
 SEGMENTS = Quantity("number of chain segments N", 2, 200, integer=True)
 GRID = Quantity("mesh points per side", 2, 4001, integer=True)
+COARSE_STRIDE = Quantity(
+    "coarse level's spacing of an adaptive mesh, in mesh points", 2, 1000, integer=True
+)
+ADAPTIVE_MARGIN = Quantity(
+    "cells of margin around an adaptive mesh's flagged cells", 0, 8, integer=True
+)
 MAGNUS_STEPS = Quantity("Magnus steps per flap period (even)", 8, 8192, integer=True)
 ROLLOUT_PERIODS = Quantity("flap periods of restarted rollouts", 3, 1000, integer=True)
 RECORD_PERIODS = Quantity("flap periods to record", 1, 100, integer=True)

@@ -207,6 +207,38 @@ BAD_INPUTS = (
         _write(WING, "[damping]\nzeta = 0.02\n"),
     ),
     BadInput(
+        "adaptive mesh for the modal model",
+        ("diagram", "--grid", "5", "--adaptive", "4", "--out", "d"),
+        "--adaptive",
+    ),
+    BadInput(
+        "adaptive mesh with the full sweep",
+        ("diagram", "--model", "chain", "--grid", "5", "--adaptive", "4", "--full", "--out", "d"),
+        "the full sweep computes every point",
+    ),
+    BadInput(
+        "adaptive mesh stride 1",
+        ("diagram", "--model", "chain", "--grid", "5", "--adaptive", "1", "--out", "d"),
+        "--adaptive",
+    ),
+    BadInput(
+        "adaptive mesh of the chain in air",
+        (
+            "diagram",
+            "--model",
+            "chain",
+            "--medium",
+            "air",
+            "--grid",
+            "5",
+            "--adaptive",
+            "4",
+            "--out",
+            "d",
+        ),
+        "applies to the chain in vacuum only",
+    ),
+    BadInput(
         "partial diagram of other settings",
         ("diagram", "--grid", "11", "--modes", "1,0", "--theta", "120", "--out", "d", "--quiet"),
         "diagram.partial.npz",
@@ -549,6 +581,22 @@ BAD_INPUTS = (
         "benchmark modal option with the mujoco part",
         ("benchmark", "--part", "mujoco", "--grid", "101", "--out", "b"),
         "--grid",
+    ),
+    BadInput(
+        "benchmark chain mesh not holding the reference",
+        ("benchmark", "--part", "chain", "--grid", "300", "--out", "b"),
+        "120 k + 1 points",
+    ),
+    BadInput(
+        "benchmark chain reference folder without a diagram",
+        ("benchmark", "--part", "chain", "--reference", "empty", "--out", "b"),
+        "holds no diagram.npz",
+        lambda folder: (folder / "empty").mkdir(),
+    ),
+    BadInput(
+        "benchmark chain option with the modal part",
+        ("benchmark", "--adaptive", "8", "--out", "b"),
+        "applies to --part chain only",
     ),
     BadInput("benchmark part unknown", ("benchmark", "--part", "gpu", "--out", "b"), "--part"),
     BadInput(

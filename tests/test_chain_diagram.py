@@ -187,6 +187,29 @@ def test_full_sweep_option_of_the_diagram_command(tmp_path, capsys):
     assert capsys.readouterr().err.count("\n") == 1
 
 
+def test_adaptive_option_of_the_diagram_command(tmp_path, capsys):
+    # --adaptive STRIDE runs the adaptive mesh (mjcf/adaptive_diagram.py) with that stride
+    # and the default margin and oracle: the diagram records them, stores which points were
+    # computed, says how many, and keeps the modal oracle's file. (On a mesh this small the
+    # margin of 2 cells reaches every point: the filling is tested by
+    # test_adaptive_mesh_keeps_every_verdict_and_the_computed_values.)
+    out = tmp_path / "adaptive"
+    arguments = ["diagram", "--model", "chain", "--segments", "10,20,40", "--grid", "9"]
+    arguments += ["--theta", "120", "--adaptive", "4", "--out", str(out), "--quiet"]
+    assert main(arguments) == 0
+    printed = capsys.readouterr().out
+    diagram = StabilityDiagram.load(out / "diagram.npz")
+    computed = diagram.arrays["computed"]
+    assert computed.any()
+    assert f"{computed.mean() * 100:.1f} % of the points computed" in printed
+    assert (out / "modal_oracle.npz").exists()
+    metadata = json.loads((out / "diagram.json").read_text())
+    assert metadata["computed_fraction"] == pytest.approx(computed.mean())
+    assert metadata["shortcuts"]["adaptive"] == {
+        "coarse_stride": 4, "margin": 2, "oracle_modes": [4, 2]
+    }  # fmt: skip
+
+
 CLUSTER_MESH = (np.linspace(100.0, 180.0, 4), np.array([0.1, 0.6, 1.0, 1.4]))
 
 
@@ -281,38 +304,49 @@ def _kill_a_busy_worker(cluster) -> list:
     return list(keys)
 
 
-@pytest.mark.concurrency
-def test_chain_diagram_completes_when_a_worker_is_killed_mid_run(tmp_path):
-    # one of two worker processes is killed (SIGKILL) while it computes a block, after the
-    # first block has arrived: the scheduler runs the lost block again, each block's result
-    # is written once (mjcf.chain_sweep raises on a block returned twice or missing), and
-    # the diagram is the local one bit for bit
+def _with_a_killed_worker(out, strokes, ratios, shortcuts=None):
+    """The chain diagram on a LocalCluster of two worker processes, one of them killed
+    (SIGKILL) while it computes a block of the chain's first stage; (diagram, the keys the
+    killed worker held, the block indices that arrived in each runner call)."""
     from dask.distributed import LocalCluster
+    from flapwing.mjcf.chain_sweep import ChainShortcuts
     from flapwing.validation.runs.cluster import dask_runner
 
-    strokes, ratios = CLUSTER_MESH
-    local = compute_chain_diagram(
-        baseline(), 120.0, (4, 8, 16), tmp_path / "local", strokes, ratios
-    )
-    lost, arrived = [], []
+    lost, calls = [], []
     with LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
         runner = dask_runner(cluster.scheduler_address)
 
         def killing(blocks, task):
+            arrived = []
+            calls.append(arrived)
             for block, result in runner(blocks, task):
-                arrived.append((task.refine, block.index))
-                if not lost:
+                arrived.append(block.index)
+                if hasattr(task, "refine") and not lost:  # a chain stage, not a modal oracle
                     lost.extend(_kill_a_busy_worker(cluster))
                 yield block, result
 
-        remote = compute_chain_diagram(
-            baseline(), 120.0, (4, 8, 16), tmp_path / "cluster", strokes, ratios,
-            runner=killing,
+        diagram = compute_chain_diagram(
+            baseline(), 120.0, (4, 8, 16), out, strokes, ratios, runner=killing,
+            shortcuts=shortcuts or ChainShortcuts(),
         )  # fmt: skip
+    return diagram, lost, calls
+
+
+@pytest.mark.concurrency
+def test_chain_diagram_completes_when_a_worker_is_killed_mid_run(tmp_path):
+    # one of two worker processes is killed (SIGKILL) while it computes a block, after the
+    # first block has arrived: the scheduler runs the lost block again, each block's result
+    # is written once (mjcf.chain_sweep raises on a block returned twice or missing), and
+    # the diagram is the local one bit for bit
+    strokes, ratios = CLUSTER_MESH
+    local = compute_chain_diagram(
+        baseline(), 120.0, (4, 8, 16), tmp_path / "local", strokes, ratios
+    )
+    remote, lost, calls = _with_a_killed_worker(tmp_path / "cluster", strokes, ratios)
     assert lost  # the killed worker held a block
-    assert len(arrived) == len(set(arrived))  # every block arrived once
+    assert all(len(arrived) == len(set(arrived)) for arrived in calls)  # every block once
     _assert_same_chain_diagram(remote, local)
 
 
@@ -393,3 +427,106 @@ def test_staged_sweep_skips_only_points_it_can_settle(tmp_path):
         # every skipped value is unstable with margin, as the uniform sweep's is
         assert (uniform.max_multiplier[left] > 1.2).all()
     assert skipped.any() and not (skipped & resolved).any()
+
+
+def test_adaptive_mesh_keeps_every_verdict_and_the_computed_values(tmp_path):
+    # The adaptive mesh (mjcf/adaptive_diagram.py) against the staged sweep of every point
+    # on a 17 x 17 mesh at Theta = 120 deg crossing several tongues: the same verdict at all
+    # 289 points (filled ones included), and at the computed points the staged sweep's values
+    # to round-off (only the make-up of the kernels' chunks differs: measured 2e-11, the
+    # bound 1e-9 leaves room for other BLAS builds). A resumed run reuses the per-N files.
+    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.chain_sweep import ChainShortcuts
+
+    strokes, ratios = np.linspace(60.0, 180.0, 17), np.linspace(0.5, 2.5, 17)
+    ladder = (4, 8, 16)
+    shortcuts = ChainShortcuts(adaptive=AdaptiveMesh(4, 1, (4, 2)))
+    every = compute_chain_diagram(baseline(), 120.0, ladder, tmp_path / "all", strokes, ratios)
+    adaptive = compute_chain_diagram(
+        baseline(), 120.0, ladder, tmp_path / "adaptive", strokes, ratios, shortcuts=shortcuts
+    )
+    computed = adaptive.arrays["computed"]
+    assert 0 < computed.sum() < computed.size
+    assert every.unstable.any() and not every.unstable.all()
+    np.testing.assert_array_equal(adaptive.unstable, every.unstable)
+    np.testing.assert_allclose(
+        adaptive.max_multiplier[computed], every.max_multiplier[computed], rtol=1e-9
+    )
+    assert np.isnan(adaptive.max_multiplier[~computed]).all()
+    assert not adaptive.arrays["resolved"][~computed].any()
+    assert adaptive.metadata["computed_fraction"] == pytest.approx(computed.mean())
+    left = sorted(p.name for p in (tmp_path / "adaptive").iterdir())
+    assert not [name for name in left if "partial" in name]  # checkpoints removed
+    again = compute_chain_diagram(
+        baseline(), 120.0, ladder, tmp_path / "adaptive", strokes, ratios, shortcuts=shortcuts
+    )
+    np.testing.assert_array_equal(again.unstable, adaptive.unstable)
+    assert again.metadata["elapsed_seconds"] == adaptive.metadata["elapsed_seconds"]
+
+
+def test_adaptive_mesh_resumes_an_interrupted_level_bit_identically(tmp_path):
+    # interrupted at the 7th block of the chain's stages (level 0 has at most six: the rule
+    # and the refinement at three N), the level's checkpoints and the modal oracle's file
+    # keep the work: the rerun computes only the blocks not yet done, and the diagram is the
+    # uninterrupted one to the bit
+    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.chain_sweep import ChainShortcuts
+    from flapwing.modal.diagram import run_locally
+
+    strokes, ratios = np.linspace(60.0, 180.0, 17), np.linspace(0.5, 2.5, 17)
+    shortcuts = ChainShortcuts(adaptive=AdaptiveMesh(4, 1, (4, 2)))
+    inputs = (baseline(), 120.0, (4, 8, 16))
+    chain_blocks = {"whole": 0, "interrupted": 0, "resumed": 0}
+
+    def counting(name, stop_at=None):
+        def runner(blocks, task):
+            for block, result in run_locally(blocks, task):
+                yield block, result
+                if hasattr(task, "refine"):  # the chain's stages, not the modal oracle
+                    chain_blocks[name] += 1
+                    if chain_blocks[name] == stop_at:
+                        raise KeyboardInterrupt
+
+        return runner
+
+    whole = compute_chain_diagram(
+        *inputs, tmp_path / "whole", strokes, ratios, runner=counting("whole"),
+        shortcuts=shortcuts,
+    )  # fmt: skip
+    out = tmp_path / "resumed"
+    with pytest.raises(KeyboardInterrupt):
+        compute_chain_diagram(
+            *inputs, out, strokes, ratios, runner=counting("interrupted", 7), shortcuts=shortcuts
+        )
+    assert list(out.glob("chain_N*.level1.partial.npz"))
+    assert (out / "modal_oracle.npz").exists()
+    resumed = compute_chain_diagram(
+        *inputs, out, strokes, ratios, runner=counting("resumed"), shortcuts=shortcuts
+    )
+    assert chain_blocks["resumed"] == chain_blocks["whole"] - 7
+    _assert_same_chain_diagram(resumed, whole)
+    for name in ("computed", "unstable"):
+        np.testing.assert_array_equal(resumed.arrays[name], whole.arrays[name])
+    assert not list(out.glob("*.partial.npz"))
+
+
+@pytest.mark.concurrency
+def test_adaptive_chain_diagram_survives_a_killed_worker_bit_identically(tmp_path):
+    # the adaptive mesh's levels (mjcf/adaptive_diagram.py) on the same cluster, a worker
+    # killed during level 0: every level's blocks still arrive once each, and the diagram
+    # (filled verdicts included) is the local adaptive one bit for bit
+    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.chain_sweep import ChainShortcuts
+
+    strokes, ratios = np.linspace(100.0, 180.0, 9), np.linspace(0.1, 1.4, 9)
+    shortcuts = ChainShortcuts(adaptive=AdaptiveMesh(4, 1, (4, 2)))
+    local = compute_chain_diagram(
+        baseline(), 120.0, (4, 8, 16), tmp_path / "local", strokes, ratios, shortcuts=shortcuts
+    )
+    remote, lost, calls = _with_a_killed_worker(tmp_path / "cluster", strokes, ratios, shortcuts)
+    assert lost  # the killed worker held a block
+    assert all(len(arrived) == len(set(arrived)) for arrived in calls)  # every block once
+    assert 0 < local.arrays["computed"].sum() < local.arrays["computed"].size
+    _assert_same_chain_diagram(remote, local)
+    for name in ("computed", "unstable"):
+        np.testing.assert_array_equal(remote.arrays[name], local.arrays[name])

@@ -15,6 +15,7 @@ recording
 runs
     resumable sweeps, locally or on Dask.
 
-plotting (the module) holds the figures' matplotlib style. matplotlib and rerun are imported
-here only, never by ``flapwing.modal`` or ``flapwing.mjcf``.
+plotting (the module) holds the figures' matplotlib style, text the reports' spelling of
+numbers. matplotlib and rerun are imported by this package only, never by
+``flapwing.modal`` or ``flapwing.mjcf``.
 """

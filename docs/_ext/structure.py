@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 LAYERS = (
     ("modal",),
     ("mjcf",),
-    ("runs", "recording", "plotting"),
+    ("runs", "recording", "plotting", "text"),
     ("crosscheck", "benchmark"),
     ("paper",),
     ("cli",),
@@ -29,7 +29,8 @@ FOLDERS = ("modal", "mjcf", "validation")
 
 
 def part_of(path: Path) -> str:
-    """``modal``, ``mjcf``, a validation subpackage, ``plotting``, or ``validation`` (its index)."""
+    """``modal``, ``mjcf``, a validation subpackage, ``plotting``, ``text``, or ``validation``
+    (its index)."""
     parts = path.relative_to(ROOT).parts
     if parts[0] != "validation":
         return parts[0]

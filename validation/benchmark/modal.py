@@ -32,7 +32,6 @@ import math
 import os
 import platform
 import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -44,7 +43,7 @@ from pathlib import Path
 import numpy as np
 from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition, SolverSettings
 from flapwing.modal.diagram import StabilityDiagram
-from flapwing.modal.errors import ParameterError, SimulationDiverged
+from flapwing.modal.errors import ParameterError
 from flapwing.modal.floquet import max_multipliers
 from flapwing.modal.provenance import markdown_footer, provenance
 from flapwing.modal.reference import reference_max_multiplier, reference_monodromy
@@ -52,6 +51,7 @@ from flapwing.modal.results import write_json_atomic, write_text_atomic
 from flapwing.modal.stiffness import PeriodicStiffness
 from flapwing.modal.wing import baseline
 from flapwing.validation.benchmark.chain import run_mujoco_benchmark
+from flapwing.validation.benchmark.processes import load_average, run_process
 from flapwing.validation.benchmark.report import markdown_report
 
 THETA = 120.0  # deg, the feathering stroke of the benchmark (README, Performance)
@@ -122,10 +122,6 @@ QUICK = dict(
 )
 
 
-def _load() -> list[float]:
-    return [round(value, 2) for value in os.getloadavg()]
-
-
 def _rng(purpose: str, modes) -> np.random.Generator:
     return np.random.default_rng((SEEDS[purpose], *modes))
 
@@ -142,38 +138,6 @@ def _bar(plan: BenchmarkPlan, total: int, description: str, unit: str):
 
 
 # --- 1. whole processes --------------------------------------------------------------------
-def _run_process(arguments: list[str], environment: dict) -> dict:
-    """Wall time and peak RSS of one whole ``flapwing`` process; its own error if it fails."""
-    load_before = _load()
-    with tempfile.TemporaryFile() as errors:
-        started = time.perf_counter()
-        child = subprocess.Popen(
-            [sys.executable, "-m", "flapwing.validation.cli", *arguments],
-            env=environment,
-            stdout=subprocess.DEVNULL,
-            stderr=errors,
-        )
-        # wait4, not getrusage(RUSAGE_CHILDREN): the latter is the maximum over every child
-        # waited for so far, this is the peak of this process (and its own children)
-        _, status, usage = os.wait4(child.pid, 0)
-        seconds = time.perf_counter() - started
-        child.returncode = os.waitstatus_to_exitcode(status)
-        errors.seek(0)
-        lines = errors.read().decode(errors="replace").strip().splitlines()
-    if child.returncode != 0:
-        message = (
-            f"the timed process `flapwing {' '.join(arguments)}` exited with status "
-            f"{child.returncode}: {(lines or ['(no message)'])[-1]}"
-        )
-        raise SimulationDiverged(message) if child.returncode == 3 else RuntimeError(message)
-    return {
-        "seconds": seconds,
-        "peak_rss_mb": usage.ru_maxrss / 1024.0,  # KiB on Linux
-        "load_before": load_before,
-        "load_after": _load(),
-    }
-
-
 def time_diagram_processes(plan: BenchmarkPlan, modes, folder: Path) -> tuple[dict, Path]:
     """Cold and warm whole ``flapwing diagram`` processes of the adiabatic method.
 
@@ -206,7 +170,7 @@ def time_diagram_processes(plan: BenchmarkPlan, modes, folder: Path) -> tuple[di
         environment = {**os.environ, "NUMBA_CACHE_DIR": cache}
         for label in ("cold", "warm"):
             _stage(plan, f"benchmark {modes[0]}+{modes[1]}: flapwing diagram, {label} cache")
-            timing = _run_process(arguments, environment)
+            timing = run_process(arguments, environment)
             metadata = StabilityDiagram.load(folder / "diagram.npz").metadata
             timing["sweep_seconds"] = metadata["elapsed_seconds"]
             result[label] = timing
@@ -260,7 +224,7 @@ def time_splitting(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
     settings = SolverSettings(method="splitting")
     max_multipliers(stiffness, strokes[:2, :2], ratios[:2, :2], settings)  # compile, untimed
     _stage(plan, f"benchmark {modes[0]}+{modes[1]}: splitting method on {columns.size} columns")
-    load_before = _load()
+    load_before = load_average()
     started = time.perf_counter()
     values, _ = max_multipliers(stiffness, strokes, ratios, settings)
     seconds = time.perf_counter() - started
@@ -274,7 +238,7 @@ def time_splitting(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
         "mesh_seconds": seconds * grid / columns.size,
         "extrapolated": not whole,
         "load_before": load_before,
-        "load_after": _load(),
+        "load_after": load_average(),
         "against_adiabatic": compare_verdicts(adiabatic, values),
     }
 
@@ -299,7 +263,7 @@ def time_solve_ivp(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
     flat = _rng("ivp", modes).choice(grid * grid, size=min(plan.ivp_points, grid * grid))
     rows, columns = np.divmod(flat, grid)
     bar = _bar(plan, flat.size, f"benchmark {modes[0]}+{modes[1]}: solve_ivp loop", "pt")
-    load_before = _load()
+    load_before = load_average()
     started = time.perf_counter()
     for row, column in zip(rows, columns):
         condition = FlightCondition(diagram.flap_strokes_deg[column], diagram.ratios[row], THETA)
@@ -315,7 +279,7 @@ def time_solve_ivp(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
         "mesh_seconds": seconds / flat.size * grid * grid,
         "processes": 1,
         "load_before": load_before,
-        "load_after": _load(),
+        "load_after": load_average(),
     }
 
 
@@ -512,7 +476,7 @@ def compute_references(plan: BenchmarkPlan, cache: ReferenceCache, points, modes
         How many were computed, their wall time and mean time per point, loads.
     """
     missing = {_key(p, s): (p, s) for p, s in points if cache.get(_key(p, s)) is None}
-    report = {"computed": len(missing), "load_before": _load()}
+    report = {"computed": len(missing), "load_before": load_average()}
     started = time.perf_counter()
     if missing:
         workers = max(1, min(os.cpu_count() or 1, len(missing)))
@@ -533,7 +497,7 @@ def compute_references(plan: BenchmarkPlan, cache: ReferenceCache, points, modes
         report["mean_seconds_per_point"] = float(np.mean(seconds))
         report["processes"] = workers
     report["wall_seconds"] = time.perf_counter() - started
-    report["load_after"] = _load()
+    report["load_after"] = load_average()
     return report
 
 
@@ -676,7 +640,7 @@ def run_benchmark(plan: BenchmarkPlan, out: Path) -> dict:
             **asdict(replace(plan, reuse_references=None)),
             "reuse_references": str(plan.reuse_references) if plan.reuse_references else None,
         },
-        "load_at_start": _load(),
+        "load_at_start": load_average(),
         "provenance": provenance(),
         "cases": [],
     }

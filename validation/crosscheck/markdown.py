@@ -11,6 +11,7 @@ from flapwing.validation.crosscheck.records import (
     PointReport,
     ValidationReport,
 )
+from flapwing.validation.text import percent
 
 AIR_INTRO = (
     "Air cases: the modal model with the quasi-steady strip loads (docs/derivations/air.md) "
@@ -29,10 +30,6 @@ def _not_asserted(summary: ValidationReport) -> str:
     return f" ({', '.join(names)}: not asserted, reported only)" if names else ""
 
 
-def _percent(value: float | None) -> str:
-    return "n/a" if value is None else f"{100 * value:+.2f} %"
-
-
 def _point_table(point: PointReport) -> list:
     lines = [
         "",
@@ -43,7 +40,7 @@ def _point_table(point: PointReport) -> list:
         "|---|---|---|",
     ]
     lines += [
-        f"| {v.label} | {v.max_multiplier:.5f} | {_percent(v.chain_difference)} |"
+        f"| {v.label} | {v.max_multiplier:.5f} | {percent(v.chain_difference, signed=True)} |"
         for v in point.modal
     ]
     lines += [f"| MuJoCo chain N = {n} | {v:.5f} | |" for n, v in point.chain.items()]
@@ -97,9 +94,8 @@ def _point_notes(report: CaseReport, point: PointReport) -> list:
         + ", ".join(f"{k}: {v:.5f}" for k, v in point.mode_convergence.items())
     )
     if point.growth_relative_error is not None:
-        lines.append(
-            f"- growth per period, chain vs like-with-like: {_percent(point.growth_relative_error)}"
-        )
+        error = percent(point.growth_relative_error, signed=True)
+        lines.append(f"- growth per period, chain vs like-with-like: {error}")
     if not point.resolved:
         lines.append(
             f"- **not resolved** ({', '.join(point.unresolved_reasons)}): max|mu| above "
@@ -159,13 +155,13 @@ def _buckling(report: BucklingReport) -> list:
             "| model | coefficient | vs textbook | chain vs it |",
             "|---|---|---|---|",
             f"| Timoshenko & Gere | {textbook or 'no textbook value'} | | "
-            f"{_percent(load.chain_vs_textbook) if textbook else ''} |",
+            f"{percent(load.chain_vs_textbook, signed=True) if textbook else ''} |",
             f"| exact (shooting, ODE) | {load.shooting:.6f} | "
-            f"{_percent(load.shooting / load.textbook - 1.0) if textbook else ''} | "
-            f"{_percent(load.chain_extrapolated / load.shooting - 1.0)} |",
+            f"{percent(load.shooting / load.textbook - 1.0, signed=True) if textbook else ''} | "
+            f"{percent(load.chain_extrapolated / load.shooting - 1.0, signed=True)} |",
             f"| modal, section-rigid lag, {load.modal_modes} modes | {load.modal:.6f} | "
-            f"{_percent(load.modal_vs_textbook) if textbook else ''} | "
-            f"{_percent(load.chain_vs_modal)} |",
+            f"{percent(load.modal_vs_textbook, signed=True) if textbook else ''} | "
+            f"{percent(load.chain_vs_modal, signed=True)} |",
             "| modal, the paper's v = 0 | "
             + (
                 "no finite critical load"
@@ -177,7 +173,7 @@ def _buckling(report: BucklingReport) -> list:
         lines += [f"| MuJoCo chain N = {n} | {v:.6f} | | |" for n, v in load.chain.items()]
         lines += [
             f"| MuJoCo chain, extrapolated ({how}) | {load.chain_extrapolated:.6f} | "
-            f"{_percent(load.chain_vs_textbook) if textbook else ''} | |",
+            f"{percent(load.chain_vs_textbook, signed=True) if textbook else ''} | |",
             "",
             "- modes (section-rigid): "
             + ", ".join(f"{k}: {_value(v, 6)}" for k, v in load.mode_convergence.items()),

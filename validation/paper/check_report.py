@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from flapwing.validation.paper import agreement
 from flapwing.validation.paper.check import CHAIN, COMPARED, THIN_TONGUE_MODELS
+from flapwing.validation.text import percent
 
 REGIONS_LISTED = 8
 SHORT = {
@@ -17,13 +18,9 @@ SHORT = {
 }
 
 
-def _percent(value) -> str:
-    return "–" if value is None else f"{100 * value:.2f} %"
-
-
 def _agreement_cell(record: dict) -> str:
     far, near = record["far"], record["near"]
-    return f"{_percent(far['agreement'])} / {_percent(near['agreement'])}"
+    return f"{percent(far['agreement'])} / {percent(near['agreement'])}"
 
 
 def summary_table(report: dict) -> list[str]:
@@ -67,12 +64,12 @@ def _agreement_table(entry: dict) -> list[str]:
         record = entry["agreement"][key]
         far, near = record["far"], record["near"]
         lines.append(
-            f"| {entry['models'][key]['label']} | {_percent(record['model_unstable'])} | "
-            f"{_percent(far['agreement'])} ({far['points']}) | {far['model_only']} / "
-            f"{far['reference_only']} | {_percent(near['agreement'])} ({near['points']}) |"
+            f"| {entry['models'][key]['label']} | {percent(record['model_unstable'])} | "
+            f"{percent(far['agreement'])} ({far['points']}) | {far['model_only']} / "
+            f"{far['reference_only']} | {percent(near['agreement'])} ({near['points']}) |"
         )
     chain = entry["models"][CHAIN]
-    lines.append(f"| {chain['label']} | {_percent(chain['unstable_fraction'])} | | | |")
+    lines.append(f"| {chain['label']} | {percent(chain['unstable_fraction'])} | | | |")
     return lines
 
 
@@ -81,8 +78,8 @@ def _tongue_row(label: str, record: dict) -> str:
     return (
         f"| {label} | {record['found']} / {record['overlapped']} of "
         f"{record['reference_tongues']} | {record['model_tongues']}, {record['spurious']} | "
-        f"{_percent(points['far']['agreement'])} ({points['far']['points']}) | "
-        f"{_percent(points['near']['agreement'])} ({points['near']['points']}) |"
+        f"{percent(points['far']['agreement'])} ({points['far']['points']}) | "
+        f"{percent(points['near']['agreement'])} ({points['near']['points']}) |"
     )
 
 
@@ -196,7 +193,7 @@ def _hawkmoth(entry: dict) -> list[str]:
     for key, label in hawkmoth["models"].items():
         verdict = hawkmoth["verdicts"][key]
         low, high = verdict["max_multiplier"]
-        lines.append(f"| {label} | {_percent(verdict['unstable'])} | {low:.4g} – {high:.4g} |")
+        lines.append(f"| {label} | {percent(verdict['unstable'])} | {low:.4g} – {high:.4g} |")
     return lines
 
 
@@ -239,7 +236,7 @@ def markdown(report: dict) -> str:
             "",
             "Mode convergence (verdicts at the converged modes against the check modes): "
             + "; ".join(
-                f"{key} {_percent(record['agreement'])} of the mesh agree "
+                f"{key} {percent(record['agreement'])} of the mesh agree "
                 f"({record['far']['points'] - record['far']['agree']} far and "
                 f"{record['near']['points'] - record['near']['agree']} near points differ)"
                 for key, record in convergence.items()

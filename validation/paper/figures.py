@@ -27,6 +27,7 @@ from flapwing.modal.results import (
 )
 from flapwing.modal.wing import WingDefinition, baseline
 from flapwing.validation import plotting
+from flapwing.validation.text import percent
 
 SINGLE_MODE = dict(bending_modes=1, torsion_modes=0)
 TWO_MODES = dict(bending_modes=1, torsion_modes=1)
@@ -159,10 +160,6 @@ class FigureRun:
         return note
 
 
-def _percent(value: float) -> str:
-    return f"{100.0 * value:.2f} %"
-
-
 def _uncoupled_wing(**modes) -> WingDefinition:
     return baseline(cg_offset=0.0, centroid_offset=0.0, **modes)
 
@@ -238,9 +235,9 @@ def figure_08(run: FigureRun) -> Note:
             f"K_phi*2 = P11/(4 C11) = {reduction.coefficient:.5f} (Southwell coefficient 4K = "
             f"{4 * reduction.coefficient:.5f})",
             f"q ranges over [0, {q_max:.4f}] for 0 <= Phi <= 180 deg: a small-q Strutt region",
-            f"unstable fraction of the (Phi, s) mesh: {_percent(exact.mean())}; "
+            f"unstable fraction of the (Phi, s) mesh: {percent(exact.mean())}; "
             "of that, s < 1.2 holds "
-            f"{_percent(exact[run.ratios < 1.2].sum() / max(exact.sum(), 1))}",
+            f"{percent(exact[run.ratios < 1.2].sum() / max(exact.sum(), 1))}",
         ],
         ["fig08.npz"],
     )
@@ -441,8 +438,8 @@ def figure_11(run: FigureRun) -> Note:
     plotting.draw_boundaries(axes[0, 0], run.strokes, reduction.boundaries(run.strokes, 4.0))
     files = [run.save_diagram(d, f"fig11_theta{int(t)}") for d, t in zip(diagrams, FEATHER_STROKES)]
     measured = [
-        f"Theta = {t:g} deg: unstable {_percent(d.unstable_fraction())} of the mesh, "
-        f"{_percent(d.unstable_fraction(1.5))} of s <= 1.5"
+        f"Theta = {t:g} deg: unstable {percent(d.unstable_fraction())} of the mesh, "
+        f"{percent(d.unstable_fraction(1.5))} of s <= 1.5"
         for d, t in zip(diagrams, FEATHER_STROKES)
     ]
     exact = reduction.unstable(run.strokes, run.ratios)
@@ -521,7 +518,7 @@ def figure_12(run: FigureRun) -> Note:
         "(a) vs (b): exact union and Floquet verdicts differ on "
         f"{int((exact_union != floquet_uncoupled.unstable).sum())} "
         f"of {exact_union.size} points",
-        f"(c) adds {int(coupled_only.sum())} unstable points ({_percent(coupled_only.mean())}) "
+        f"(c) adds {int(coupled_only.sum())} unstable points ({percent(coupled_only.mean())}) "
         "absent from (b); "
         + (
             f"below s = 0.8 the row with most of them is s = {run.ratios[densest]:.3f} "
@@ -572,19 +569,18 @@ def figure_14(run: FigureRun) -> Note:
     files = [run.save_diagram(d, f"fig14_{i + 1}modes") for i, d in enumerate(diagrams)]
     high = run.ratios > 1.5
     measured = [
-        f"{i + 1} mode(s): unstable {_percent(d.unstable_fraction())}"
+        f"{i + 1} mode(s): unstable {percent(d.unstable_fraction())}"
         for i, d in enumerate(diagrams)
     ]
     measured.append(
         "share of unstable points at s < 1: "
         + ", ".join(
-            _percent(d.unstable[run.ratios < 1.0].sum() / max(d.unstable.sum(), 1))
-            for d in diagrams
+            percent(d.unstable[run.ratios < 1.0].sum() / max(d.unstable.sum(), 1)) for d in diagrams
         )
     )
     measured.append(
         "3 vs 1 modes differ on "
-        f"{_percent((diagrams[2].unstable != diagrams[0].unstable)[high].mean())} of s > 1.5"
+        f"{percent((diagrams[2].unstable != diagrams[0].unstable)[high].mean())} of s > 1.5"
     )
     note = Note(
         "Fig. 14",
@@ -620,9 +616,9 @@ def figure_15(run: FigureRun) -> Note:
     high = run.ratios > 1.5
     files = [run.save_diagram(d, f"fig15_theta{int(t)}") for d, t in zip(diagrams, FEATHER_STROKES)]
     measured = [
-        f"Theta = {t:g} deg: unstable {_percent(d.unstable_fraction())}; differs from the "
+        f"Theta = {t:g} deg: unstable {percent(d.unstable_fraction())}; differs from the "
         "single-mode "
-        f"diagram on {_percent((d.unstable != s.unstable)[high].mean())} of s > 1.5"
+        f"diagram on {percent((d.unstable != s.unstable)[high].mean())} of s > 1.5"
         for d, s, t in zip(diagrams, single, FEATHER_STROKES)
     ]
     low = (run.ratios > 0.5) & (run.ratios < 0.7)
@@ -630,10 +626,10 @@ def figure_15(run: FigureRun) -> Note:
     measured.append(
         "Theta = 120 deg: three-mode-only unstable points with 0.5 < s < 0.7: "
         f"{int(extra[low].sum())} "
-        f"({_percent(extra[low].mean())} of that band)"
+        f"({percent(extra[low].mean())} of that band)"
     )
     measured.append(
-        f"Theta = 150 deg: {_percent(diagrams[3].unstable_fraction(1.5))} of s <= 1.5 unstable"
+        f"Theta = 150 deg: {percent(diagrams[3].unstable_fraction(1.5))} of s <= 1.5 unstable"
     )
     note = Note(
         "Fig. 15",
@@ -670,16 +666,16 @@ def figure_16(run: FigureRun) -> Note:
     files = [run.save_diagram(d, f"fig16_zeta{z:g}") for d, z in zip(diagrams, zetas)]
     low = run.ratios < 1.0
     measured = [
-        f"zeta = {z:g}: unstable {_percent(d.unstable_fraction())}; of s < 1: "
-        f"{_percent(d.unstable[low].mean())}; "
-        f"of s >= 1: {_percent(d.unstable[~low].mean())}"
+        f"zeta = {z:g}: unstable {percent(d.unstable_fraction())}; of s < 1: "
+        f"{percent(d.unstable[low].mean())}; "
+        f"of s >= 1: {percent(d.unstable[~low].mean())}"
         for d, z in zip(diagrams, zetas)
     ]
     removed = diagrams[0].unstable & ~diagrams[2].unstable
     measured.append(
-        f"zeta = 0.10 removes {_percent(removed.sum() / max(diagrams[0].unstable.sum(), 1))} of "
+        f"zeta = 0.10 removes {percent(removed.sum() / max(diagrams[0].unstable.sum(), 1))} of "
         "the undamped "
-        f"unstable points; {_percent(removed[~low].sum() / max(removed.sum(), 1))} of the removed "
+        f"unstable points; {percent(removed[~low].sum() / max(removed.sum(), 1))} of the removed "
         "lie at s >= 1"
     )
     note = Note(
@@ -716,13 +712,13 @@ def figure_17(run: FigureRun) -> Note:
     files = [run.save_diagram(d, f"fig17_cg{e:+.1f}") for d, e in zip(diagrams, offsets)]
     band = (run.ratios < 2 / 3)[:, None] & ((run.strokes >= 60) & (run.strokes <= 150))[None, :]
     measured = [
-        f"e = {e:+.1f}c: unstable {_percent(d.unstable_fraction())}; in 60 <= Phi <= 150, s < 2/3: "
-        f"{_percent(d.unstable[band].mean())}"
+        f"e = {e:+.1f}c: unstable {percent(d.unstable_fraction())}; in 60 <= Phi <= 150, s < 2/3: "
+        f"{percent(d.unstable[band].mean())}"
         for d, e in zip(diagrams, offsets)
     ]
     measured.append(
         "differs from the baseline (e = -0.1c) on "
-        + ", ".join(_percent((d.unstable != diagrams[0].unstable).mean()) for d in diagrams[1:])
+        + ", ".join(percent((d.unstable != diagrams[0].unstable).mean()) for d in diagrams[1:])
         + " of the mesh (e = 0, +0.1c); "
         "e_O stays 0.10c and e_A stays -0.10c"
     )
@@ -773,8 +769,8 @@ def figure_18(run: FigureRun) -> Note:
         differ = diagram.unstable != base
         measured.append(
             f"e_O = {offset:.1f}c differs from the baseline (e_O = 0.1c) on "
-            f"{_percent(differ.mean())} of the mesh; "
-            f"{_percent(differ[edge].sum() / max(differ.sum(), 1))} of those points lie within "
+            f"{percent(differ.mean())} of the mesh; "
+            f"{percent(differ[edge].sum() / max(differ.sum(), 1))} of those points lie within "
             "one mesh cell "
             "of a baseline stability boundary (shifted tongue edges)"
         )
@@ -826,7 +822,7 @@ def table_01(run: FigureRun) -> Note:
         measured.append(
             f"{flier.name} {flier.reference}: Phi "
             f"{flier.flap_stroke_deg[0]:g}-{flier.flap_stroke_deg[1]:g} deg, "
-            f"s {s_low:g}-{s_high:g}: {_percent(exact[inside].mean())} of its box unstable "
+            f"s {s_low:g}-{s_high:g}: {percent(exact[inside].mean())} of its box unstable "
             "(single mode, Theta = 0)"
         )
     write_json_atomic(run.out / "table01.json", [flier.__dict__ for flier in TABLE_1])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 from flapwing.modal import quantities as qty
 from flapwing.modal.errors import ParameterError
@@ -15,6 +16,9 @@ EXAMPLES = """examples:
   flapwing benchmark --modes 2,1 8,4 --out runs/benchmark
   flapwing benchmark --quick --out runs/bench-quick  (every part on a 41 x 41 mesh, 2+1)
   flapwing benchmark --part mujoco --out runs/benchmark
+  flapwing benchmark --part chain --out runs/benchmark-chain   (121 reference + 121, 601 adaptive)
+  flapwing benchmark --part chain --grid 241 --reference runs/benchmark-chain/reference_121 \
+      --out runs/benchmark-chain-241
 Writes OUT/benchmark.json and OUT/benchmark.md (the README tables, also printed), the
 diagrams in OUT/diagrams/, and the DOP853 references in OUT/references_NW_NG.json, one
 point at a time: Ctrl-C keeps them and the same command resumes.
@@ -29,15 +33,19 @@ MODAL_OPTIONS = (
     "reuse_references",
     "quick",
 )
+CHAIN_OPTIONS = ("adaptive", "reference")
+CHAIN_STRIDE = 8  # --part chain's default --adaptive (docs/derivations/chain_diagrams.md, 4)
 
 
 def add_arguments(parser) -> None:
     parser.add_argument(
         "--part",
-        choices=("modal", "mujoco"),
+        choices=("modal", "mujoco", "chain"),
         default="modal",
         help="modal: diagrams of both Floquet methods vs solve_ivp and DOP853; mujoco: the "
-        "chain's monodromy and rollout costs at N = 20, 40, 80 (OUT/benchmark_mujoco.json)",
+        "chain's monodromy and rollout costs at N = 20, 40, 80 (OUT/benchmark_mujoco.json); "
+        "chain: adaptive chain diagrams at Theta = 120 deg, 121 x 121 and --grid, against "
+        "the 121 x 121 diagram of every point, point by point (OUT/benchmark_chain.json, .md)",
     )
     parser.add_argument(
         "--grid",
@@ -82,6 +90,20 @@ def add_arguments(parser) -> None:
         help="every part on a 41 x 41 mesh at 2,1 with tiny samples (a smoke test, ~30 s); "
         "options given explicitly still apply",
     )
+    parser.add_argument(
+        "--adaptive",
+        type=options.quantity(qty.COARSE_STRIDE),
+        metavar="STRIDE",
+        help=f"--part chain: the diagrams' coarse spacing (default {CHAIN_STRIDE}), in "
+        f"{qty.COARSE_STRIDE.allowed}",
+    )
+    parser.add_argument(
+        "--reference",
+        type=options.non_empty_path,
+        metavar="DIR",
+        help="--part chain: an earlier run's OUT/reference_121 (or a `flapwing diagram --model "
+        "chain --grid 121 --theta 120` folder) instead of computing the reference again",
+    )
     options.add_out(parser, "runs/benchmark", "output folder")
     options.add_quiet(parser)
 
@@ -121,14 +143,45 @@ def _plan(args):
 
 
 def _check_part_options(args) -> None:
-    """Every option must change the result: refuse the modal ones with --part mujoco."""
-    if args.part != "mujoco":
-        return
-    for name in MODAL_OPTIONS:
-        if getattr(args, name) not in (None, False):
-            raise ParameterError(
-                f"--{name.replace('_', '-')}", getattr(args, name), "applies to --part modal only"
-            )
+    """Every option must change the result: refuse those of the other parts."""
+    applies = {"modal": MODAL_OPTIONS, "chain": ("grid", *CHAIN_OPTIONS), "mujoco": ()}
+    for name in dict.fromkeys(MODAL_OPTIONS + CHAIN_OPTIONS):
+        value = getattr(args, name)
+        if name in applies[args.part] or value in (None, False):
+            continue
+        parts = " and ".join(part for part, names in applies.items() if name in names)
+        shown = str(value) if isinstance(value, Path) else value
+        raise ParameterError(
+            f"--{name.replace('_', '-')}", shown, f"applies to --part {parts} only"
+        )
+
+
+def _chain_part(args) -> int:
+    from flapwing.validation.benchmark.chain_diagram import (
+        REFERENCE_GRID,
+        load_reference,
+        run_chain_diagram_benchmark,
+    )
+
+    grid = args.grid or 601
+    if (grid - 1) % (REFERENCE_GRID - 1):
+        raise ParameterError(
+            "--grid", grid, f"--part chain needs a mesh holding the {REFERENCE_GRID} x "
+            f"{REFERENCE_GRID} one: 120 k + 1 points (241, 361, 481, 601, ...)",
+        )  # fmt: skip
+    if args.reference is not None:
+        load_reference(args.reference)  # refused before anything is written
+    grids = sorted({REFERENCE_GRID, grid})
+    with outputs.output_folder(args.out) as out:
+        run_chain_diagram_benchmark(
+            grids,
+            args.adaptive or CHAIN_STRIDE,
+            out,
+            args.reference,
+            None if args.quiet else options.stderr_line,
+        )
+    print((out / "benchmark_chain.md").read_text(), end="")
+    return 0
 
 
 def run(args) -> int:
@@ -138,6 +191,8 @@ def run(args) -> int:
     _check_part_options(args)
     plan = _plan(args) if args.part == "modal" else None
     outputs.check_folder(args.out)
+    if args.part == "chain":
+        return _chain_part(args)
     with outputs.output_folder(args.out) as out:
         if plan is None:
             report = benchmark.run_mujoco_benchmark(

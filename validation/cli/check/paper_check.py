@@ -6,6 +6,7 @@ from flapwing.mjcf.diagram import LADDER_TEXT
 from flapwing.modal import quantities as qty
 from flapwing.modal.errors import ParameterError
 from flapwing.validation.cli import options, outputs
+from flapwing.validation.text import percent
 
 NAME = "paper-check"
 HELP = (
@@ -240,12 +241,8 @@ def run(args) -> int:
         chain = entry["models"]["chain"]["unstable_fraction"]
         print(
             f"Θ = {entry['theta_deg']:g}°: chain {100 * chain:.1f} % unstable; away from "
-            f"boundaries section-rigid vs chain {_percent(section['far']['agreement'])}, "
-            f"paper v = 0 vs chain {_percent(paper['far']['agreement'])}"
+            f"boundaries section-rigid vs chain {percent(section['far']['agreement'])}, "
+            f"paper v = 0 vs chain {percent(paper['far']['agreement'])}"
         )
     print(f"{out / 'report.md'}, {out / 'report.json'}")
     return 0
-
-
-def _percent(value) -> str:
-    return "–" if value is None else f"{100 * value:.2f} %"

@@ -14,6 +14,7 @@ EXAMPLES = """examples:
   flapwing diagram --grid 601 --theta 120 --fliers --out runs/baseline
   flapwing diagram --grid 121 --theta 120 --modes 8,4 --lag-kinematics section --out runs/section
   flapwing diagram --model chain --segments 20,40,80 --grid 121 --theta 120 --out runs/chain
+  flapwing diagram --model chain --grid 601 --theta 120 --adaptive 8 --out runs/chain601
   flapwing diagram --model chain --grid 601 --scheduler tcp://host:8786 --out runs/chain601
   flapwing diagram --model chain --medium air --wing examples/table2_physical.toml --grid 121 \
       --theta 120 --out runs/chain-air
@@ -77,6 +78,16 @@ def add_arguments(parser) -> None:
         "docs/derivations/chain_diagrams.md)",
     )
     parser.add_argument(
+        "--adaptive",
+        type=options.quantity(qty.COARSE_STRIDE),
+        metavar="STRIDE",
+        help="chain only: an adaptive mesh, every STRIDE-th point first, halving the spacing "
+        "only within 2 cells of where the verdict or the modal oracle (4 + 2 modes) changes; "
+        "the other points get their cell's verdict and no value "
+        "(docs/derivations/chain_diagrams.md, 4); "
+        f"STRIDE in {qty.COARSE_STRIDE.allowed}, default: every point",
+    )
+    parser.add_argument(
         "--fliers",
         action="store_true",
         help="overlay Table 1's fliers and mechanisms on the figure",
@@ -102,7 +113,7 @@ def _check_model_options(args) -> None:
                     "applies to --model modal only (the chain has its own modes and kinematics)",
                 )
     else:
-        for name in ("segments", "hinge_order", "full"):
+        for name in ("segments", "hinge_order", "full", "adaptive"):
             if getattr(args, name) not in (None, False):
                 raise ParameterError(
                     f"--{name.replace('_', '-')}",
@@ -112,16 +123,14 @@ def _check_model_options(args) -> None:
 
 
 def run(args) -> int:
-    from flapwing.modal.diagram import compute_diagram, paper_axes, run_locally
+    from flapwing.modal.diagram import paper_axes
     from flapwing.validation import plotting
 
     _check_model_options(args)
     wing = options.wing_from_args(args)
     air = options.air_from_args(args) if args.model == "modal" else None
     fluid, medium = options.chain_fluid_from_args(args) if args.model == "chain" else (None, None)
-    if args.model == "chain" and args.full and fluid is not None:
-        # before the output folder and the progress bar: one line, nothing written
-        raise ParameterError("--full", True, "applies to the chain in vacuum only")
+    _check_sweep_options(args, fluid)  # before the output folder: one line, nothing written
     strokes, ratios = paper_axes(args.grid, args.max_stroke, args.max_ratio)
     segments = (
         options.segment_ladder(LADDER_TEXT if args.segments is None else args.segments, minimum=3)
@@ -132,41 +141,19 @@ def run(args) -> int:
         from flapwing.mjcf.damping import UNDAMPED_ONLY, require_undamped
 
         require_undamped(wing, UNDAMPED_ONLY)
-    runner = run_locally
-    if args.scheduler is not None:
-        from flapwing.validation.runs.cluster import dask_runner
-        from flapwing.validation.runs.sweep import check_scheduler
-
-        runner = dask_runner(check_scheduler(args.scheduler))
+    runner = _runner(args)
     outputs.check_folder(args.out)
     with outputs.output_folder(args.out) as out:
         bar, progress = options.progress_bar("Floquet", "row", args.quiet, ratios.size)
         try:
             if segments:
-
-                def stage(message):
-                    if not args.quiet:
-                        bar.write(message)
-                    bar.reset()
-
-                stage.rows = progress
                 diagram = _chain_diagram(wing, fluid, args, segments, out, strokes, ratios)(
-                    progress=stage, runner=runner
+                    progress=_stage_messages(args, bar, progress), runner=runner
                 )
                 if medium:
                     diagram.metadata["medium"] = medium
             else:
-                checkpoint = out / "diagram.partial.npz"
-                diagram = compute_diagram(
-                    wing,
-                    args.theta,
-                    strokes,
-                    ratios,
-                    checkpoint=checkpoint,
-                    progress=progress,
-                    runner=runner,
-                    air=air,
-                )
+                diagram = _modal_diagram(wing, air, args, out, strokes, ratios, progress, runner)
         except KeyboardInterrupt:
             bar.close()
             options.stderr_line(
@@ -178,6 +165,62 @@ def run(args) -> int:
         path = diagram.save(out / "diagram.npz")
         (out / "diagram.partial.npz").unlink(missing_ok=True)  # its rows are in diagram.npz
         _figure(plotting, diagram, wing, args, out)
+    _summary(diagram, path, args, out)
+    return 0
+
+
+def _check_sweep_options(args, fluid) -> None:
+    """--full and --adaptive: the chain in vacuum only, and not both."""
+    for name in ("full", "adaptive"):
+        if args.model == "chain" and getattr(args, name) and fluid is not None:
+            raise ParameterError(
+                f"--{name}", getattr(args, name), "applies to the chain in vacuum only"
+            )
+    if args.full and args.adaptive:
+        raise ParameterError("--adaptive", args.adaptive, "the full sweep computes every point")
+
+
+def _runner(args):
+    """This machine, or the Dask scheduler of --scheduler (checked to answer)."""
+    from flapwing.modal.diagram import run_locally
+
+    if args.scheduler is None:
+        return run_locally
+    from flapwing.validation.runs.cluster import dask_runner
+    from flapwing.validation.runs.sweep import check_scheduler
+
+    return dask_runner(check_scheduler(args.scheduler))
+
+
+def _stage_messages(args, bar, progress):
+    """The chain's progress: a line per stage, the bar restarted for its rows."""
+
+    def stage(message):
+        if not args.quiet:
+            bar.write(message)
+        bar.reset()
+
+    stage.rows = progress
+    return stage
+
+
+def _modal_diagram(wing, air, args, out, strokes, ratios, progress, runner):
+    from flapwing.modal.diagram import compute_diagram
+
+    return compute_diagram(
+        wing,
+        args.theta,
+        strokes,
+        ratios,
+        checkpoint=out / "diagram.partial.npz",
+        progress=progress,
+        runner=runner,
+        air=air,
+    )
+
+
+def _summary(diagram, path, args, out) -> None:
+    """The result line on stdout, after a warning for points the refinement capped."""
     resumed = diagram.metadata.get("resumed_rows", 0)
     capped = diagram.metadata.get("refinement_capped_points", 0)
     if capped:
@@ -189,12 +232,14 @@ def run(args) -> int:
         )
     resolved = diagram.metadata.get("resolved_fraction")
     growth = "" if resolved is None else f", growth resolved at {resolved * 100:.1f} %"
+    computed = diagram.metadata.get("computed_fraction")
+    if computed is not None:  # an adaptive mesh: the other points are filled
+        growth += f", {computed * 100:.1f} % of the points computed"
     print(
         f"{path} ({diagram.unstable.mean() * 100:.2f} % unstable{growth}, "
         f"{diagram.metadata['elapsed_seconds']:.1f} s, {resumed} rows resumed); figure "
         f"{out / 'diagram.png'}"
     )
-    return 0
 
 
 def _chain_diagram(wing, fluid, args, segments, out, strokes, ratios):
@@ -203,7 +248,6 @@ def _chain_diagram(wing, fluid, args, segments, out, strokes, ratios):
 
     hinge_order = args.hinge_order or BEND_TWIST
     if fluid is None:
-        from flapwing.mjcf.chain_sweep import ChainShortcuts
         from flapwing.mjcf.diagram import compute_chain_diagram
 
         return partial(
@@ -215,7 +259,7 @@ def _chain_diagram(wing, fluid, args, segments, out, strokes, ratios):
             strokes,
             ratios,
             hinge_order=hinge_order,
-            shortcuts=ChainShortcuts.none() if args.full else ChainShortcuts(),
+            shortcuts=_shortcuts(args),
         )
     from flapwing.mjcf.air_diagram import compute_air_chain_diagram
 
@@ -230,6 +274,17 @@ def _chain_diagram(wing, fluid, args, segments, out, strokes, ratios):
         ratios,
         hinge_order=hinge_order,
     )
+
+
+def _shortcuts(args):
+    """The staged sweep's shortcuts of --full and --adaptive (mjcf/chain_sweep.py)."""
+    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.chain_sweep import ChainShortcuts
+
+    if args.full:
+        return ChainShortcuts.none()
+    adaptive = None if args.adaptive is None else AdaptiveMesh(args.adaptive)
+    return ChainShortcuts(adaptive=adaptive)
 
 
 def _figure(plotting, diagram, wing, args, out) -> None:

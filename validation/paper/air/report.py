@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
+from flapwing.validation.text import percent
+
 from .diagrams import LABELS, PANELS
 from .families import FAMILIES
 from .wings import MODAL_MODEL
-
-
-def _percent(value) -> str:
-    return "–" if value is None else f"{100 * value:.2f} %"
 
 
 def _number(value, digits: int = 3) -> str:
@@ -22,7 +20,7 @@ def fraction_table(entries: list) -> list[str]:
         "|---|---|" + "---|" * len(PANELS),
     ]
     for e in entries:
-        cells = " | ".join(_percent(e.unstable_fraction[p]) for p in PANELS)
+        cells = " | ".join(percent(e.unstable_fraction[p]) for p in PANELS)
         lines.append(f"| {e.wing} | {e.theta_deg:g}° | {cells} |")
     return lines
 
@@ -39,13 +37,13 @@ def family_table(entries: list) -> list[str]:
     for e in entries:
         for family in FAMILIES:
             row = e.families.families[family]
-            cells = " | ".join(_percent(row.surviving[m]) for m in media)
+            cells = " | ".join(percent(row.surviving[m]) for m in media)
             lines.append(
                 f"| {e.wing} | {e.theta_deg:g}° | {family} | {row.tongues} | "
-                f"{_percent(row.vacuum_fraction)} | {cells} |"
+                f"{percent(row.vacuum_fraction)} | {cells} |"
             )
         outside = e.families.outside_vacuum_tongues
-        cells = " | ".join(_percent(outside[m]) for m in media)
+        cells = " | ".join(percent(outside[m]) for m in media)
         lines.append(f"| {e.wing} | {e.theta_deg:g}° | outside every vacuum tongue | | | {cells} |")
     return lines
 
@@ -61,9 +59,9 @@ def agreement_table(entries: list) -> list[str]:
         a = e.modal_air_vs_chain_air
         far, near = a["far"], a["near"]
         lines.append(
-            f"| {e.wing} | {e.theta_deg:g}° | {_percent(a['agreement'])} | "
-            f"{_percent(far['agreement'])} ({far['points']}) | {far['model_only']} / "
-            f"{far['reference_only']} | {_percent(near['agreement'])} ({near['points']}) |"
+            f"| {e.wing} | {e.theta_deg:g}° | {percent(a['agreement'])} | "
+            f"{percent(far['agreement'])} ({far['points']}) | {far['model_only']} / "
+            f"{far['reference_only']} | {percent(near['agreement'])} ({near['points']}) |"
         )
     return lines
 
@@ -106,8 +104,8 @@ def mass_ratio_lines(summaries: dict) -> list[str]:
         agreement = s.chain_agreement
         lines.append(
             f"| {key} | {_number(media['air'])} | {_number(media['helium'])} | "
-            f"{_number(media['water'])} | {_percent(s.vacuum_unstable_fraction)} | "
-            f"{_percent(agreement['agreement'])} ({_percent(agreement['far']['agreement'])}) |"
+            f"{_number(media['water'])} | {percent(s.vacuum_unstable_fraction)} | "
+            f"{percent(agreement['agreement'])} ({percent(agreement['far']['agreement'])}) |"
         )
     return lines
 
