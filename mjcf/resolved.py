@@ -5,7 +5,8 @@ A chain diagram (mjcf/diagram.py) reports max|mu| as a number only where it is r
 s lies above every N's basis reach (mjcf.reduced.BASIS_REACH); elsewhere it reports the
 verdict. The staged sweep (mjcf/chain_sweep.py) decides from the adiabatic method's
 unrefined rule values which points are certainly not resolved and certainly unstable, with
-the margins set here (docs/derivations/chain_diagrams.md).
+the rule's error bound of modal.resolution and the extrapolation's factor set here
+(docs/derivations/chain_diagrams.md).
 """
 
 from __future__ import annotations
@@ -13,19 +14,8 @@ from __future__ import annotations
 import numpy as np
 from flapwing.modal.conditions import INSTABILITY_EPSILON
 from flapwing.modal.extrapolation import ORDER_RANGE
-from flapwing.modal.resolution import RESOLVED_MAX_MULTIPLIER
+from flapwing.modal.resolution import CERTAINLY_UNRESOLVED, RULE_GROWTH_ERROR
 
-# Bounds the error of the step rule's growth sigma = ln max|mu| relative to the refined
-# sigma, |sigma_rule / sigma - 1|: measured at most 0.048, 0.090 (0.059 where the refinement
-# met its tolerance) and 0.066 at N = 20, 40, 80 over every point with a rule value of at
-# least 1.25 in the 121 x 121 Theta = 120 deg chain diagrams (docs/derivations/chain_diagrams.md,
-# section 2, with the commands that measure it)
-RULE_GROWTH_ERROR = 0.1
-# A rule value above CERTAINLY_UNRESOLVED has sigma above (1 + RULE_GROWTH_MARGIN) times
-# ln RESOLVED_MAX_MULTIPLIER; refined, off by at most RULE_GROWTH_ERROR of it, it is still
-# above ln RESOLVED_MAX_MULTIPLIER as (1 + 0.25)(1 - 0.1) = 1.125 > 1
-RULE_GROWTH_MARGIN = 0.25
-CERTAINLY_UNRESOLVED = RESOLVED_MAX_MULTIPLIER ** (1.0 + RULE_GROWTH_MARGIN)
 # The largest factor of the last step in a limit in N: 1 / (2^p - 1) at the least order
 # modal.extrapolation accepts (ORDER_RANGE[0] = 0.3); the fallback order 1 gives 1
 EXTRAPOLATION_FACTOR = 1.0 / (2.0 ** ORDER_RANGE[0] - 1.0)

@@ -31,7 +31,10 @@ give 4.2 times too large. So every point with max|mu| (over 2 pi) at or above th
 refined a posteriori: its steps are doubled until
 two successive values differ by at most the stiffness's ``refine_tolerance`` (1e-5 for Eq. 36,
 the rule's own target; 1e-4 for the chain, a tenth of its truncation target), relative, and
-the finer is kept. No Richardson credit is taken: with the cutoff tied to N the elimination
+the finer is kept. A point above the stiffness's ``refine_below`` (for Eq. 36
+modal.resolution.CERTAINLY_UNRESOLVED, 316: its refined value is certainly above 100, so not
+resolved, and unstable; none for the chain, whose staged sweep decides) is not refined: its
+digits would not be reported. No Richardson credit is taken: with the cutoff tied to N the elimination
 error does not fall at a fixed order (at Phi = 165 deg, s = 0.467, Theta = 120 deg, N = 40 the
 changes from 96 to 768 steps were 5.0e-5, 7.4e-5, 4.2e-5 while the errors were 1.2e-4, 4.3e-5,
 1.6e-6). A point that would need more than MAX_REFINED_STEPS keeps its finest value and its
@@ -476,11 +479,15 @@ def refine_deep(method: AdiabaticMethod, values, steps, phi, s2, run_chunks, whe
     run_chunks : callable
         As for :func:`adiabatic_max_multipliers`.
     where : ndarray of bool, optional
-        Refine only these points (default every point at or above the stiffness's
-        ``refine_above``).
+        Refine only these of the points from the stiffness's ``refine_above`` to its
+        ``refine_below`` (default all of them).
     """
     to_flap_period = method.stiffness.to_flap_period
-    deep = to_flap_period(values) >= method.stiffness.refine_above
+    flap_period = to_flap_period(values)
+    # above refine_below the verdict and "not resolved" hold whatever the refinement gives
+    deep = (flap_period >= method.stiffness.refine_above) & (
+        flap_period <= method.stiffness.refine_below
+    )
     deep = np.flatnonzero(deep if where is None else deep & where)
     while deep.size:
         capped = 2 * steps[deep] > MAX_REFINED_STEPS

@@ -280,20 +280,21 @@ def refinement_metadata(stiffness) -> dict:
     Parameters
     ----------
     stiffness : TabulatedStiffness
-        Its ``refine_above`` and ``refine_tolerance`` (modal.adiabatic).
+        Its ``refine_above``, ``refine_below`` and ``refine_tolerance`` (modal.adiabatic).
 
     Returns
     -------
     dict
-        ``{"adiabatic_refinement": {"above", "tolerance", "max_steps"}}``.
+        ``{"adiabatic_refinement": {"above", "tolerance", "max_steps"[, "below"]}}``.
     """
-    return {
-        "adiabatic_refinement": {
-            "above": stiffness.refine_above,
-            "tolerance": stiffness.refine_tolerance,
-            "max_steps": MAX_REFINED_STEPS,
-        }
+    refinement = {
+        "above": stiffness.refine_above,
+        "tolerance": stiffness.refine_tolerance,
+        "max_steps": MAX_REFINED_STEPS,
     }
+    if np.isfinite(stiffness.refine_below):  # none for the chain: its files stay as they were
+        refinement["below"] = stiffness.refine_below
+    return {"adiabatic_refinement": refinement}
 
 
 def fingerprint(metadata: dict, flap_strokes_deg, ratios) -> str:
@@ -487,7 +488,8 @@ class RowCheckpoint:
                 "a partial diagram of other settings",
                 f"it holds {int(stored[3].sum())} finished rows of "
                 f"{_summary(metadata)}; it is never overwritten: rerun with those "
-                "settings to finish it, or move it away (or choose another --out)",
+                "settings to finish it (not possible if another flapwing version's solver "
+                "wrote it), or move it away (or choose another --out)",
             )
         return stored[1].copy(), stored[2].copy(), stored[3].copy()
 

@@ -221,7 +221,8 @@ def refined_multipliers(
     values, steps : ndarray
         :func:`rule_multipliers`' result at those points (over T; not modified).
     where : ndarray of bool
-        The points that may be refined (those at or above ``stiffness.refine_above``).
+        The points that may be refined (of those from ``stiffness.refine_above`` to its
+        ``refine_below``).
 
     Returns
     -------
@@ -346,9 +347,11 @@ def floquet(
     max|mu| grows with the growth (an error of the exponent is a relative error of max|mu|),
     so at max|mu| >= the stiffness's ``refine_above`` (100, as in diagrams: modal.adiabatic)
     the steps are doubled until two successive values of max|mu| agree to its
-    ``refine_tolerance`` (1e-5 relative), at most up to MAX_STEPS; the finer is kept. A point
-    that reaches the cap unconverged is marked ``refinement_not_converged``
-    (modal.resolution). ``extra["step_refinement"]`` records what was done.
+    ``refine_tolerance`` (1e-5 relative), at most up to MAX_STEPS; the finer is kept, also
+    above ``refine_below``, where a diagram keeps the rule's value (one point is cheap, and
+    its number is printed, marked not resolved). A point that reaches the cap unconverged
+    is marked ``refinement_not_converged`` (modal.resolution). ``extra["step_refinement"]``
+    records what was done.
 
     Parameters
     ----------

@@ -49,6 +49,9 @@ class FrameRateStiffness(TabulatedStiffness):
     # against 1e-5, the 121 x 121 N = 20 sweep at Theta = 120 deg takes 115 s instead of 172 s
     # and resolved values move by at most 1.7e-4 (docs/derivations/floquet_method.md, section 5)
     refine_tolerance = 1e-4
+    # No ceiling: the staged sweep (mjcf/chain_sweep.py) decides which points to refine from
+    # the rule values at every N, and the uniform sweep refines every strongly unstable point
+    refine_below = math.inf
 
     def __init__(
         self,

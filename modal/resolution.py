@@ -34,6 +34,20 @@ import numpy as np
 # The spot checks assert the truncation target below it and compare verdicts above; every
 # diagram and single point marks the values above it as not resolved.
 RESOLVED_MAX_MULTIPLIER = 100.0
+# Bounds the refined growth sigma = ln max|mu| relative to the adiabatic step rule's,
+# |sigma / sigma_rule - 1|, over every point with a rule value of at least 100 (Eq. 36) or 1.25
+# (the reduced chain); the skips below take sigma within (1 -+ e) sigma_rule. Measured
+# |sigma_rule / sigma - 1| at most 0.048, 0.090 (0.059 where the refinement met its tolerance)
+# and 0.066 for the chain at N = 20, 40, 80 (docs/derivations/chain_diagrams.md, section 2), and
+# 0.055 for Eq. (36) over sixteen 121 x 121 diagrams (docs/derivations/floquet_method.md, section 5):
+# so |sigma / sigma_rule - 1| <= 0.090 / (1 - 0.090) = 0.099
+RULE_GROWTH_ERROR = 0.1
+# A rule value above CERTAINLY_UNRESOLVED has sigma above (1 + RULE_GROWTH_MARGIN) times
+# ln RESOLVED_MAX_MULTIPLIER; refined, off by at most RULE_GROWTH_ERROR of it, it is still
+# above ln RESOLVED_MAX_MULTIPLIER as (1 + 0.25)(1 - 0.1) = 1.125 > 1: not resolved and
+# unstable whatever the refinement gives, so a diagram does not refine it
+RULE_GROWTH_MARGIN = 0.25
+CERTAINLY_UNRESOLVED = RESOLVED_MAX_MULTIPLIER ** (1.0 + RULE_GROWTH_MARGIN)
 
 GROWTH_ABOVE_LIMIT = "growth_above_limit"
 REFINEMENT_NOT_CONVERGED = "refinement_not_converged"

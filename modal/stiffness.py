@@ -28,6 +28,7 @@ from .conditions import SolverSettings
 from .damping import MatrixDamping, ModalDamping
 from .kinematics import Kinematics
 from .matrices import ModalSystem, modal_system
+from .resolution import CERTAINLY_UNRESOLVED
 from .splitting import schedule
 from .wing import WingDefinition
 
@@ -91,11 +92,15 @@ class TabulatedStiffness:
     # max|mu| (over 2 pi) from which the adiabatic method refines a point a posteriori
     # (modal.adiabatic): its a-priori step rule was fitted on Eq. (36) and verified up to
     # max|mu| = 94 (8 + 4 modes, Theta = 120 deg: refining every point above 1.25 moved none
-    # by more than 5.4e-6); deeper points are refined
+    # by more than 5.4e-6); deeper points are refined, in a diagram up to refine_below
     refine_above: float = 100.0
     # relative change of max|mu| between two refinement steps at which a point is accepted:
     # the rule's own target (modal.adiabatic)
     refine_tolerance: float = 1e-5
+    # max|mu| (over 2 pi) above which a diagram's point is certainly not resolved and
+    # certainly unstable whatever its refinement gives (modal.resolution): its digits are not
+    # reported, so it is not refined
+    refine_below: float = CERTAINLY_UNRESOLVED
 
     def coefficient_terms(self, tau: np.ndarray):
         """Unweighted C0, C1, C2 at the times tau, each of shape (len(tau), n, n)."""

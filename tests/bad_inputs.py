@@ -492,6 +492,16 @@ BAD_INPUTS = (
         "--stepped-points",
     ),
     BadInput(
+        "paper-check adaptive stride 1",
+        ("paper-check", "--adaptive", "1"),
+        "--adaptive",
+    ),
+    BadInput(
+        "paper-check adaptive stride not a number",
+        ("paper-check", "--adaptive", "eight"),
+        "--adaptive",
+    ),
+    BadInput(
         "paper-check stepped points negative",
         ("paper-check", "--stepped-points", "-1"),
         "--stepped-points",

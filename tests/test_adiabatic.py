@@ -380,3 +380,42 @@ def test_predicted_refusals_reach_the_step_counts_of_the_bumps():
     # chunk's eigenproblems, which the growth amplifies (measured 1.2e-12 at max|mu| = 2.2e6):
     # 1e-10 is a hundred times that and a millionth of the refinement's tolerance, 1e-4
     np.testing.assert_allclose(values, bumped_values, rtol=1e-10)
+
+
+def test_diagram_points_certainly_unresolved_keep_the_rule_value():
+    # A diagram refines a point only up to refine_below = CERTAINLY_UNRESOLVED (316): above,
+    # the refined value is certainly above RESOLVED_MAX_MULTIPLIER (not resolved) and
+    # unstable, since the rule's growth is within RULE_GROWTH_ERROR (0.1) of the refined one
+    # (measured at most 0.055 for Eq. 36: docs/derivations/floquet_method.md, section 5; here
+    # 1.6e-7 and 1.6e-4).
+    # Section-rigid lag, 12 + 10 modes, Theta = 120 deg; the points, from the 121 x 121
+    # diagram: max|mu| 2.67 (below refine_above), 172 (refined, below the ceiling), 5.1e3 and
+    # 4.2e11 (above it). Against the same stiffness without a ceiling: the first two to the
+    # bit, the last two at the rule's steps and within the bound, all verdicts the same.
+    from flapwing.modal.resolution import (
+        CERTAINLY_UNRESOLVED,
+        RESOLVED_MAX_MULTIPLIER,
+        RULE_GROWTH_ERROR,
+    )
+
+    wing = baseline(bending_modes=12, torsion_modes=10, lag_kinematics="section")
+    phi, s = [108.0, 82.5, 114.0, 109.5], [1.1, 13 / 30, 13 / 30, 0.3]
+    capped = PeriodicStiffness(wing, 120.0)
+    assert capped.refine_below == CERTAINLY_UNRESOLVED
+    values, steps = max_multipliers(capped, phi, s)
+    everywhere = PeriodicStiffness(wing, 120.0)
+    everywhere.refine_below = math.inf
+    refined, refined_steps = max_multipliers(everywhere, phi, s)
+    assert (
+        values[:2].tolist() == refined[:2].tolist()
+        and steps[:2].tolist() == refined_steps[:2].tolist()
+    )
+    rule_steps = AdiabaticMethod(capped).steps_for(np.array(phi))
+    assert 100.0 < values[1] < CERTAINLY_UNRESOLVED and steps[1] > 2 * rule_steps[1]  # refined
+    # the rule's steps (a refusal bump or the weak re-check at most doubles them)
+    assert (steps[2:] <= 2 * rule_steps[2:]).all() and (steps[2:] < refined_steps[2:]).all()
+    growth_error = np.abs(np.log(values[2:]) / np.log(refined[2:]) - 1.0)
+    assert (growth_error < RULE_GROWTH_ERROR).all()
+    assert (refined[2:] > RESOLVED_MAX_MULTIPLIER).all() and (
+        values[2:] > CERTAINLY_UNRESOLVED
+    ).all()

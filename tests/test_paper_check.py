@@ -96,6 +96,61 @@ def test_spot_sample_is_seeded_nested_and_avoids_s_zero():
     assert spot_checks.sample_points(ratios, strokes, 10, seed=4) != ten
 
 
+def test_spot_sample_of_an_adaptive_mesh_keeps_the_order_and_skips_filled_points():
+    # a filled point of an adaptive chain mesh has no value (NaN at every N): the sample
+    # passes over it and keeps the permutation's order, so with every point computed it is
+    # the full mesh's sample, bit for bit
+    strokes, ratios = np.linspace(0, 180, 7), np.linspace(0, 4, 7)
+    everything = spot_checks.sample_points(ratios, strokes, 42, seed=3)
+    computed = np.ones((7, 7), dtype=bool)
+    assert spot_checks.sample_points(ratios, strokes, 42, 3, computed) == everything
+    computed[::2, 1::2] = False
+    kept = [p for p in everything if computed[p]]
+    assert spot_checks.sample_points(ratios, strokes, 5, 3, computed) == kept[:5]
+    first_values = np.where(computed, 2.0, np.nan)
+    first_values[:, 0] = 1.0  # stable points for the informative choice
+    plan = spot_checks.SpotPlan((8, 3, 1), 2, seed=3)
+    for points in spot_checks.checked_points(strokes, ratios, plan, first_values):
+        assert points and all(computed[p] for p in points)
+    stepped = spot_checks.time_stepped_points(strokes, ratios, plan, first_values)
+    assert len(stepped) == 2 and all(computed[p] for p in stepped)
+
+
+def test_spot_checks_judge_boundaries_of_an_adaptive_mesh_by_the_ladder_verdict():
+    # a per-N diagram of an adaptive mesh: at a filled point its own max|mu| is NaN (reads
+    # as stable), so the boundaries the spot checks count come from the ladder's verdict there
+    from flapwing.modal.diagram import StabilityDiagram
+
+    values = np.array([[2.0, np.nan, np.nan], [1.0, np.nan, 3.0]])
+    computed = ~np.isnan(values)
+    ladder = np.array([[True, True, True], [False, True, True]])
+    diagram = StabilityDiagram(
+        np.arange(3.0), np.arange(2.0), values, np.zeros((2, 3), dtype=np.int32), {},
+        {"computed": computed, "ladder_unstable": ladder},
+    )  # fmt: skip
+    assert spot_checks._segment_verdicts(diagram).tolist() == ladder.tolist()
+    del diagram.arrays["computed"]
+    assert spot_checks._segment_verdicts(diagram).tolist() == diagram.unstable.tolist()
+
+
+def test_paper_check_adaptive_option_reaches_the_chain_diagrams_and_the_report():
+    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+    from flapwing.validation.cli.check import paper_check as command
+    from flapwing.validation.cli.main import build_parser
+    from flapwing.validation.paper.check_report import _adaptive_note
+
+    arguments = build_parser().parse_args(["paper-check", "--adaptive", "8"])
+    assert command._settings(arguments).adaptive == AdaptiveMesh(8)
+    assert command._settings(build_parser().parse_args(["paper-check"])).adaptive is None
+    report = {
+        "settings": {"adaptive": AdaptiveMesh(8).describe()},
+        "thetas": [{"theta_deg": 120.0, "models": {"chain": {"computed_fraction": 0.179}}}],
+    }
+    (note, _) = _adaptive_note(report)
+    assert "every 8 points" in note and "17.90 % at Θ = 120°" in note
+    assert _adaptive_note({"settings": {"adaptive": None}, "thetas": []}) == []
+
+
 def test_stepped_points_alternate_moderately_unstable_and_stable():
     values = np.array([[1.0, 3.0, 1e4], [1.0, 50.0, 1.0]])
     sample = [(0, 2), (0, 1), (0, 0), (1, 1), (1, 0)]

@@ -9,7 +9,8 @@ Per feathering stroke Theta, on one (Phi, s) mesh (modal.diagram.paper_axes):
   lag kinematics (``paper``) and with section-rigid lag kinematics (``section``,
   docs/derivations/lag_kinematics.md), each also at more modes to measure their convergence; and the
   paper's own wing with section-rigid kinematics (``section-printed``);
-* the chain (mjcf/diagram.py), N = 20/40/80 extrapolated per point.
+* the chain (mjcf/diagram.py), N = 20/40/80 extrapolated per point, at every point or
+  (``adaptive``) on an adaptive mesh (mjcf/adaptive_diagram.py).
 
 Every diagram is a file in OUT/theta<T>/ (a modal.diagram file, or a chain diagram folder),
 reused when its inputs match and resumed from its checkpoint otherwise. The verdicts are
@@ -26,6 +27,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+from flapwing.mjcf.chain_sweep import ChainShortcuts
 from flapwing.mjcf.diagram import SEGMENT_LADDER, compute_chain_diagram
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram, paper_axes, run_locally
 from flapwing.modal.results import to_json
@@ -73,6 +76,9 @@ class PaperCheckSettings:
         The spot checks per Theta.
     hawkmoth : Path or None
         The hawkmoth wing file (None: not judged).
+    adaptive : AdaptiveMesh or None
+        The chain diagrams of the paper's mesh on an adaptive mesh (mjcf/adaptive_mesh.py;
+        the spot checks then sample computed points only); None: every point.
     """
 
     thetas: tuple = THETAS
@@ -82,6 +88,7 @@ class PaperCheckSettings:
     check_modes: tuple = CHECK_MODES
     spot: spot_checks.SpotPlan = field(default_factory=spot_checks.SpotPlan)
     hawkmoth: Path | None = None
+    adaptive: AdaptiveMesh | None = None
 
 
 @dataclass
@@ -261,6 +268,7 @@ def chain_diagram(
     runner=run_locally,
     progress: Progress | None = None,
     prefix: str = "",
+    adaptive: AdaptiveMesh | None = None,
 ) -> StabilityDiagram:
     """The chain's extrapolated diagram in ``folder`` (per-N files reused or resumed).
 
@@ -277,6 +285,8 @@ def chain_diagram(
     progress : Progress, optional
     prefix : str, optional
         Put before each stage message.
+    adaptive : AdaptiveMesh, optional
+        Compute only near the boundaries (mjcf/adaptive_diagram.py); default every point.
 
     Returns
     -------
@@ -294,6 +304,7 @@ def chain_diagram(
         ratios,
         progress=_ChainStage(progress, prefix),
         runner=runner,
+        shortcuts=ChainShortcuts(adaptive=adaptive),
     )
     diagram.save(folder / "diagram.npz")
     return diagram
@@ -345,6 +356,7 @@ def theta_diagrams(
         runner,
         progress,
         f"Θ = {theta:g}°: ",
+        settings.adaptive,
     )
     return diagrams
 
@@ -448,6 +460,7 @@ def theta_report(theta: float, diagrams: dict, settings: PaperCheckSettings) -> 
         for key, d in diagrams.items()
     }
     models[CHAIN]["observed_order_fraction"] = chain.metadata["extrapolation"]["observed_fraction"]
+    models[CHAIN]["computed_fraction"] = chain.metadata.get("computed_fraction", 1.0)
 
     def regions(key, reference=CHAIN):
         return agreement.disagreement_regions(
@@ -609,6 +622,7 @@ def _settings_record(settings: PaperCheckSettings) -> dict:
         "truncation_tolerance": spot_checks.TRUNCATION_TOLERANCE,
         "magnus_tolerance": spot_checks.MAGNUS_TOLERANCE,
         "hawkmoth": None if settings.hawkmoth is None else str(settings.hawkmoth),
+        "adaptive": None if settings.adaptive is None else settings.adaptive.describe(),
         "models": {
             v.key: {"label": v.label, "wing": v.wing.describe()}
             for v in modal_models(settings.modes, settings.check_modes)

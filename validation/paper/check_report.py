@@ -197,6 +197,83 @@ def _hawkmoth(entry: dict) -> list[str]:
     return lines
 
 
+def _adaptive_note(report: dict) -> list[str]:
+    """A paragraph on the chain's adaptive mesh, or nothing when every point was computed."""
+    adaptive = report["settings"].get("adaptive")
+    if adaptive is None:
+        return []
+    computed = ", ".join(
+        f"{percent(e['models']['chain']['computed_fraction'])} at Θ = {e['theta_deg']:g}°"
+        for e in report["thetas"]
+    )
+    return [
+        "The chain diagrams are on an adaptive mesh (a coarse mesh of every "
+        f"{adaptive['coarse_stride']} points first, refined within {adaptive['margin']} cells "
+        "of a verdict change of the chain or of the modal oracle; "
+        "docs/derivations/chain_diagrams.md, section 4): points computed "
+        f"{computed}; the others carry their cell's verdict, and the spot checks sample "
+        "computed points only.",
+        "",
+    ]
+
+
+def _theta_section(entry: dict) -> list[str]:
+    """The report's section of one Theta."""
+    theta = entry["theta_deg"]
+    convergence = entry["mode_convergence"]
+    wrong = entry["paper_wrong"]
+    lines = [
+        f"## Θ = {theta:g}°",
+        "",
+        f"![Θ = {theta:g}°](theta{theta:g}.png)",
+        "",
+        *_agreement_table(entry),
+        "",
+        "Mode convergence (verdicts at the converged modes against the check modes): "
+        + "; ".join(
+            f"{key} {percent(record['agreement'])} of the mesh agree "
+            f"({record['far']['points'] - record['far']['agree']} far and "
+            f"{record['near']['points'] - record['near']['agree']} near points differ)"
+            for key, record in convergence.items()
+        )
+        + ".",
+        "",
+        *_thin_tongues(entry),
+        "",
+        "**Where the paper's verdict (2+1 modes as printed) is wrong**, against the chain:",
+        "",
+        *_regions(wrong, "paper", "chain"),
+        "",
+        "Why (the first change of model after which the verdict is the chain's for good; "
+        "points far / near a boundary):",
+        "",
+        "| cause | far | near |",
+        "|---|---|---|",
+        *[f"| {cause} | {c['far']} | {c['near']} |" for cause, c in wrong["attribution"].items()],
+        "",
+        "The paper's v = 0 lag kinematics against the chain, like with like:",
+        "",
+        *_regions(entry["lag_kinematics"], "paper v = 0", "chain"),
+        "",
+        "The section-rigid beam against the chain:",
+        "",
+        *_regions(entry["section_residual"], "section-rigid", "chain"),
+        "",
+        "### Spot checks of the reduced chain diagrams against the whole chain",
+        "",
+        *_spot_table(entry["spot_checks"]),
+        "",
+        "### Table 1's fliers",
+        "",
+        *_fliers(entry),
+        "",
+    ]
+    hawkmoth = _hawkmoth(entry)
+    if hawkmoth:
+        lines += ["### The hawkmoth example over Manduca's box", "", *hawkmoth, ""]
+    return lines
+
+
 def markdown(report: dict) -> str:
     """The whole summary.
 
@@ -220,63 +297,10 @@ def markdown(report: dict) -> str:
         "boundary: within one mesh cell of a verdict change in either diagram. The "
         "derivations and the discussion are in docs/derivations/where_the_paper_is_wrong.md.",
         "",
+        *_adaptive_note(report),
         *summary_table(report),
         "",
     ]
     for entry in report["thetas"]:
-        theta = entry["theta_deg"]
-        convergence = entry["mode_convergence"]
-        wrong = entry["paper_wrong"]
-        lines += [
-            f"## Θ = {theta:g}°",
-            "",
-            f"![Θ = {theta:g}°](theta{theta:g}.png)",
-            "",
-            *_agreement_table(entry),
-            "",
-            "Mode convergence (verdicts at the converged modes against the check modes): "
-            + "; ".join(
-                f"{key} {percent(record['agreement'])} of the mesh agree "
-                f"({record['far']['points'] - record['far']['agree']} far and "
-                f"{record['near']['points'] - record['near']['agree']} near points differ)"
-                for key, record in convergence.items()
-            )
-            + ".",
-            "",
-            *_thin_tongues(entry),
-            "",
-            "**Where the paper's verdict (2+1 modes as printed) is wrong**, against the chain:",
-            "",
-            *_regions(wrong, "paper", "chain"),
-            "",
-            "Why (the first change of model after which the verdict is the chain's for good; "
-            "points far / near a boundary):",
-            "",
-            "| cause | far | near |",
-            "|---|---|---|",
-            *[
-                f"| {cause} | {c['far']} | {c['near']} |"
-                for cause, c in wrong["attribution"].items()
-            ],
-            "",
-            "The paper's v = 0 lag kinematics against the chain, like with like:",
-            "",
-            *_regions(entry["lag_kinematics"], "paper v = 0", "chain"),
-            "",
-            "The section-rigid beam against the chain:",
-            "",
-            *_regions(entry["section_residual"], "section-rigid", "chain"),
-            "",
-            "### Spot checks of the reduced chain diagrams against the whole chain",
-            "",
-            *_spot_table(entry["spot_checks"]),
-            "",
-            "### Table 1's fliers",
-            "",
-            *_fliers(entry),
-            "",
-        ]
-        hawkmoth = _hawkmoth(entry)
-        if hawkmoth:
-            lines += ["### The hawkmoth example over Manduca's box", "", *hawkmoth, ""]
+        lines += _theta_section(entry)
     return "\n".join(lines)

@@ -3,7 +3,7 @@
 A chain diagram (mjcf/diagram.py) holds at each mesh point the max|mu| of the
 chain reduced onto its lowest modes and static corrections (mjcf/reduced.py), integrated
 by the fast sweep kernel. Here, on a random sample of the mesh (s > 0: a chain needs
-stiffness), the same chain is run unreduced:
+stiffness; on an adaptive mesh, of its computed points), the same chain is run unreduced:
 
 * the continuous-time map of the whole chain: mjcf.continuous.identify and
   modal.frame_form.magnus_monodromy, the ``continuous`` estimator's map, with its Magnus
@@ -213,7 +213,9 @@ class SpotPlan:
     deep: int = 1
 
 
-def sample_points(ratios: np.ndarray, strokes: np.ndarray, count: int, seed: int) -> list:
+def sample_points(
+    ratios: np.ndarray, strokes: np.ndarray, count: int, seed: int, computed=None
+) -> list:
     """``count`` mesh points (row, column), s > 0, in a seeded random order.
 
     Parameters
@@ -221,8 +223,12 @@ def sample_points(ratios: np.ndarray, strokes: np.ndarray, count: int, seed: int
     ratios, strokes : ndarray
         The mesh rows (s) and columns (Phi).
     count : int
-        At most the number of points with s > 0.
+        At most the number of points with s > 0 (and computed); fewer are returned when
+        fewer are there.
     seed : int
+    computed : ndarray of bool, optional
+        The points that have values (an adaptive chain mesh, mjcf/adaptive_diagram.py): the
+        others are passed over, keeping the permutation's order; default every point.
 
     Returns
     -------
@@ -231,8 +237,11 @@ def sample_points(ratios: np.ndarray, strokes: np.ndarray, count: int, seed: int
     """
     rows = np.nonzero(np.asarray(ratios) > 0.0)[0]
     flat = np.random.default_rng(seed).permutation(rows.size * len(strokes))
-    chosen = flat[: min(count, flat.size)]
-    return [(int(rows[i // len(strokes)]), int(i % len(strokes))) for i in chosen]
+    chosen_rows, chosen_columns = rows[flat // len(strokes)], flat % len(strokes)
+    if computed is not None:
+        kept = np.asarray(computed, dtype=bool)[chosen_rows, chosen_columns]
+        chosen_rows, chosen_columns = chosen_rows[kept], chosen_columns[kept]
+    return [(int(r), int(c)) for r, c in zip(chosen_rows[:count], chosen_columns[:count])]
 
 
 def digest(
@@ -313,6 +322,11 @@ def informative_points(sample: list, values: np.ndarray, epsilon: float, count: 
     return chosen[:count]
 
 
+def _computed(first_values) -> np.ndarray:
+    """The points with values: NaN marks a filled point of an adaptive chain mesh."""
+    return ~np.isnan(np.asarray(first_values, dtype=float))
+
+
 def checked_points(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, first_values) -> list:
     """The points checked at each N of the ladder (module docstring).
 
@@ -322,7 +336,8 @@ def checked_points(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, firs
         The mesh.
     plan : SpotPlan
     first_values : ndarray
-        The first N's reduced max|mu| on the mesh.
+        The first N's reduced max|mu| on the mesh (NaN at the filled points of an adaptive
+        mesh, which are not checked).
 
     Returns
     -------
@@ -331,7 +346,7 @@ def checked_points(strokes: np.ndarray, ratios: np.ndarray, plan: SpotPlan, firs
     """
     if not plan.counts:
         return []
-    sample = sample_points(ratios, strokes, plan.counts[0], plan.seed)
+    sample = sample_points(ratios, strokes, plan.counts[0], plan.seed, _computed(first_values))
     chosen = [sample] + [
         informative_points(sample, first_values, INSTABILITY_EPSILON, count)
         for count in plan.counts[1:]
@@ -352,13 +367,15 @@ def time_stepped_points(
     strokes, ratios : ndarray
     plan : SpotPlan
     first_values : ndarray
-        The first N's reduced max|mu| on the mesh.
+        The first N's reduced max|mu| on the mesh (NaN at the filled points of an adaptive
+        mesh, which are not checked).
 
     Returns
     -------
     list of (int, int)
     """
-    sample = sample_points(ratios, strokes, plan.counts[0] if plan.counts else 0, plan.seed)
+    count = plan.counts[0] if plan.counts else 0
+    sample = sample_points(ratios, strokes, count, plan.seed, _computed(first_values))
     return informative_points(sample, first_values, INSTABILITY_EPSILON, plan.stepped)
 
 
@@ -464,7 +481,8 @@ def compare(
     dict
         ``points``: one entry per checked point and N (Phi, s, N, the reduced diagram's
         value, the whole chain's, the truncation at equal Magnus steps, their relative
-        errors, verdicts, near a boundary of that N's diagram, the Magnus record);
+        errors, verdicts, near a boundary of that N's diagram (at the filled points of an
+        adaptive mesh, of the ladder's verdict), the Magnus record);
         ``by_segments``: per N the count, max and median relative errors, how many exceed
         TRUNCATION_TOLERANCE and the verdict agreement, all and away from boundaries;
         ``stepped``: per stepped point the time-stepped values, their limit in h and the
@@ -481,66 +499,84 @@ def compare(
     points, by_segments = [], {}
     for checked, n in zip(checked_points(strokes, ratios, plan, first_values), segments):
         diagram = diagrams[n]
-        near = near_boundary(diagram.unstable)
+        near = near_boundary(_segment_verdicts(diagram))
         rows = []
         for row, column in checked:
             phi, s = float(strokes[column]), float(ratios[row])
             record = stored_value(results, spot_key("continuous", theta, phi, s, n, tag))
-            whole, reduced = record["max_multiplier"], float(diagram.max_multiplier[row, column])
-            rows.append(
-                {
-                    "phi_deg": phi,
-                    "s": s,
-                    "segments": n,
-                    "reduced_diagram": reduced,
-                    "whole_chain": whole,
-                    "reduced_magnus": record["reduced_magnus"],
-                    "relative_error": _relative(reduced, whole),
-                    "truncation_error": _relative(record["reduced_magnus"], whole),
-                    "growth_error": abs(math.log(reduced) - math.log(whole))
-                    / max(math.log(whole), epsilon),
-                    "reduced_unstable": bool(reduced > 1.0 + epsilon),
-                    "whole_unstable": bool(whole > 1.0 + epsilon),
-                    "near_boundary": bool(near[row, column]),
-                    "resolved": bool(resolved[row, column]),
-                    "magnus_steps": record["magnus_steps"],
-                    "magnus_error": record["magnus_error"],
-                    "magnus_converged": record["magnus_converged"],
-                    "seconds": record["seconds"],
-                }
-            )
+            reduced = float(diagram.max_multiplier[row, column])
+            point = (phi, s, n, bool(near[row, column]), bool(resolved[row, column]))
+            rows.append(_point_row(point, reduced, record, epsilon))
         points += rows
         by_segments[str(n)] = summarise(rows)
     stepped = []
     first = segments[0]
     for row, column in [] if fluid else time_stepped_points(strokes, ratios, plan, first_values):
         phi, s = float(strokes[column]), float(ratios[row])
-        values = [
-            stored_value(results, spot_key(f"stepped-h{h:g}", theta, phi, s, first, stepped_tag))
-            for h in STEP_LADDER
-        ]
-        limit, order, observed = richardson(values, STEPPED_FALLBACK_ORDER)
-        continuous = stored_value(results, spot_key("continuous", theta, phi, s, first, tag))
-        rollout = stored_value(results, spot_key("rollout", theta, phi, s, first, stepped_tag))
-        stepped.append(
-            {
-                "phi_deg": phi,
-                "s": s,
-                "segments": first,
-                "h_omega_max": list(STEP_LADDER),
-                "stepped": values,
-                "stepped_limit": limit,
-                "order": order,
-                "order_observed": observed,
-                "continuous": continuous["max_multiplier"],
-                "stepped_limit_error": _relative(limit, continuous["max_multiplier"]),
-                "reduced_diagram": float(diagrams[first].max_multiplier[row, column]),
-                "rollout_growth": rollout["growth_per_period"],
-                "rollout_uncertainty": rollout["uncertainty"],
-                "stepped_growth": math.log(values[0]),
-            }
-        )
+        reduced = float(diagrams[first].max_multiplier[row, column])
+        stepped.append(_stepped_entry(results, (theta, phi, s, first), (tag, stepped_tag), reduced))
     return {"points": points, "by_segments": by_segments, "stepped": stepped}
+
+
+def _point_row(point: tuple, reduced: float, record: dict, epsilon: float) -> dict:
+    """One spot check's row of :func:`compare`: ``point`` is (Phi, s, N, near, resolved)."""
+    phi, s, n, near, resolved = point
+    whole = record["max_multiplier"]
+    return {
+        "phi_deg": phi,
+        "s": s,
+        "segments": n,
+        "reduced_diagram": reduced,
+        "whole_chain": whole,
+        "reduced_magnus": record["reduced_magnus"],
+        "relative_error": _relative(reduced, whole),
+        "truncation_error": _relative(record["reduced_magnus"], whole),
+        "growth_error": abs(math.log(reduced) - math.log(whole)) / max(math.log(whole), epsilon),
+        "reduced_unstable": bool(reduced > 1.0 + epsilon),
+        "whole_unstable": bool(whole > 1.0 + epsilon),
+        "near_boundary": near,
+        "resolved": resolved,
+        "magnus_steps": record["magnus_steps"],
+        "magnus_error": record["magnus_error"],
+        "magnus_converged": record["magnus_converged"],
+        "seconds": record["seconds"],
+    }
+
+
+def _stepped_entry(results: dict, point: tuple, tags: tuple, reduced: float) -> dict:
+    """One time-stepped point of :func:`compare`: ``point`` is (Theta, Phi, s, N)."""
+    theta, phi, s, first = point
+    tag, stepped_tag = tags
+    values = [
+        stored_value(results, spot_key(f"stepped-h{h:g}", theta, phi, s, first, stepped_tag))
+        for h in STEP_LADDER
+    ]
+    limit, order, observed = richardson(values, STEPPED_FALLBACK_ORDER)
+    continuous = stored_value(results, spot_key("continuous", theta, phi, s, first, tag))
+    rollout = stored_value(results, spot_key("rollout", theta, phi, s, first, stepped_tag))
+    return {
+        "phi_deg": phi,
+        "s": s,
+        "segments": first,
+        "h_omega_max": list(STEP_LADDER),
+        "stepped": values,
+        "stepped_limit": limit,
+        "order": order,
+        "order_observed": observed,
+        "continuous": continuous["max_multiplier"],
+        "stepped_limit_error": _relative(limit, continuous["max_multiplier"]),
+        "reduced_diagram": reduced,
+        "rollout_growth": rollout["growth_per_period"],
+        "rollout_uncertainty": rollout["uncertainty"],
+        "stepped_growth": math.log(values[0]),
+    }
+
+
+def _segment_verdicts(diagram) -> np.ndarray:
+    """A per-N diagram's verdicts; at a filled point of an adaptive mesh, the ladder's."""
+    if "computed" not in diagram.arrays:
+        return diagram.unstable
+    return np.where(diagram.arrays["computed"], diagram.unstable, diagram.arrays["ladder_unstable"])
 
 
 def summarise(rows: list) -> dict:

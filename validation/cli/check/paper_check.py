@@ -17,6 +17,7 @@ EXAMPLES = """examples:
   flapwing paper-check --out runs/paper-check
   flapwing paper-check --theta 120 --grid 61 --spot-points 20,4,0 --out runs/quick
   flapwing paper-check --theta 0,60,120,150 --grid 121 --scheduler tcp://host:8786 --out DIR
+  flapwing paper-check --grid 601 --adaptive 8 --out runs/paper-check-601
 Writes OUT/report.md, OUT/report.json, OUT/theta<T>.png, OUT/spot_checks.png; every diagram is
 kept in OUT/theta<T>/ and every spot check in OUT/spot_checks.jsonl, so the same command
 resumes an interrupted run and recomputes only what is missing.
@@ -46,6 +47,15 @@ def add_arguments(parser) -> None:
         default=LADDER_TEXT,
         metavar="N1,N2,N3",
         help="the chain's N ladder, doubling at each step, first N >= 10, extrapolated per point",
+    )
+    parser.add_argument(
+        "--adaptive",
+        type=options.quantity(qty.COARSE_STRIDE),
+        metavar="STRIDE",
+        help="the chain diagrams of the (Phi, s) mesh on an adaptive mesh, as "
+        "`flapwing diagram --model chain --adaptive` (docs/derivations/chain_diagrams.md, 4); "
+        "the spot checks then sample computed points only; "
+        f"STRIDE in {qty.COARSE_STRIDE.allowed}, default: every point",
     )
     parser.add_argument(
         "--modes",
@@ -151,6 +161,7 @@ def spot_counts(text: str, segments: tuple, points: int) -> tuple[int, ...]:
 
 
 def _settings(args):
+    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
     from flapwing.modal.config import load_wing
     from flapwing.validation.paper.check import PaperCheckSettings
     from flapwing.validation.paper.spot_checks import SpotPlan
@@ -186,6 +197,7 @@ def _settings(args):
         tuple(args.check_modes),
         SpotPlan(counts, args.stepped_points),
         hawkmoth,
+        None if args.adaptive is None else AdaptiveMesh(args.adaptive),
     )
 
 
