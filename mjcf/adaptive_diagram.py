@@ -4,9 +4,9 @@
 each run the staged sweep of mjcf/chain_sweep.py at every N on the level's new points (its
 stages checkpointed under the level's name), and classify them by the ladder's verdict, the
 limit in N of Eq. (43) (mjcf.diagram.ladder_diagram). The oracle is the modal model's
-diagram of the same mesh and Theta with the section lag kinematics, the chain's limit
-(docs/derivations/lag_kinematics.md), at few modes: cheap, and with tongues where the
-chain's are (docs/derivations/chain_diagrams.md, section 4).
+diagram of the same mesh and Theta for the chain's continuum limit, the section-rigid beam
+like with like (modal.wing.WingDefinition.chain_limit), at few modes: cheap, and with tongues
+where the chain's are (docs/derivations/chain_diagrams.md, section 4).
 
 A computed point gets exactly the staged sweep's values; a filled point gets the ladder's
 verdict from its cell's corners and no value (NaN, ``computed`` False). The per-N diagrams
@@ -16,7 +16,6 @@ diagram ``computed`` and ``unstable`` (modal.diagram.StabilityDiagram.unstable).
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -62,7 +61,7 @@ def oracle_diagram(
         done = StabilityDiagram.load(path)
         if done.metadata.get("chain_fingerprint") == chain_fingerprint:
             return done
-    modal = replace(wing.with_modes(*mesh.oracle_modes), lag_kinematics="section")
+    modal = wing.with_modes(*mesh.oracle_modes).chain_limit()
     checkpoint = out / ORACLE_CHECKPOINT
     diagram = compute_diagram(
         modal, feather_stroke_deg, flap_strokes_deg, ratios, settings, checkpoint, runner=runner

@@ -42,8 +42,9 @@ class AdaptiveMesh:
     margin : int
         Cells of dilation of the flagged cells at every level.
     oracle_modes : tuple of int or None
-        Bending and torsion modes of a chain diagram's modal oracle
-        (mjcf/adaptive_diagram.py); None: no oracle.
+        Bending and torsion modes of a chain diagram's modal oracle, the chain's continuum
+        limit (mjcf/adaptive_diagram.py; modal.wing.WingDefinition.chain_limit); None: no
+        oracle.
     """
 
     coarse_stride: int = 8
@@ -58,8 +59,11 @@ class AdaptiveMesh:
 
     def describe(self) -> dict:
         """The settings, JSON-serialisable (part of a diagram's fingerprint)."""
-        oracle = None if self.oracle_modes is None else list(self.oracle_modes)
-        return {"coarse_stride": self.coarse_stride, "margin": self.margin, "oracle_modes": oracle}
+        described = {"coarse_stride": self.coarse_stride, "margin": self.margin}
+        if self.oracle_modes is None:
+            return {**described, "oracle_modes": None}
+        # the oracle's wing: an adaptive run made with another oracle model is not reused
+        return {**described, "oracle_modes": list(self.oracle_modes), "oracle": "chain_limit"}
 
 
 def level_indices(size: int, coarse_stride: int) -> list[np.ndarray]:

@@ -196,6 +196,22 @@ class WingDefinition:
         """
         return replace(self, bending_modes=bending, torsion_modes=torsion)
 
+    def chain_limit(self) -> WingDefinition:
+        """The section-rigid beam like with like: the MuJoCo chain's continuum limit.
+
+        The chain's sections have no trapeze term and carry the tension through each
+        segment's mass centre (docs/derivations/model.md, section 5), and its hinges give the
+        section-rigid lag kinematics (docs/derivations/lag_kinematics.md): k_A = 0, e_A = e and
+        ``lag_kinematics = "section"``, everything else as it is.
+
+        Returns
+        -------
+        WingDefinition
+        """
+        return replace(
+            self, area_gyration2=0.0, centroid_offset=self.cg_offset, lag_kinematics="section"
+        )
+
     def breakpoints(self) -> tuple[float, ...]:
         """Sorted table stations of all distributions, where quadrature panels must end."""
         return tuple(

@@ -202,11 +202,14 @@ def test_adaptive_option_of_the_diagram_command(tmp_path, capsys):
     computed = diagram.arrays["computed"]
     assert computed.any()
     assert f"{computed.mean() * 100:.1f} % of the points computed" in printed
-    assert (out / "modal_oracle.npz").exists()
+    oracle = StabilityDiagram.load(out / "modal_oracle.npz").metadata["wing"]
+    # the oracle is the chain's continuum limit: section lag, k_A = 0, e_A = e
+    assert oracle["lag_kinematics"] == "section" and oracle["area_gyration2"] == 0.0
+    assert oracle["centroid_offset"] == oracle["cg_offset"]
     metadata = json.loads((out / "diagram.json").read_text())
     assert metadata["computed_fraction"] == pytest.approx(computed.mean())
     assert metadata["shortcuts"]["adaptive"] == {
-        "coarse_stride": 4, "margin": 2, "oracle_modes": [4, 2]
+        "coarse_stride": 4, "margin": 2, "oracle_modes": [4, 2], "oracle": "chain_limit"
     }  # fmt: skip
 
 

@@ -25,7 +25,7 @@ torsion = 1
 """
 
 
-def test_issue_example_is_the_baseline(tmp_path):
+def test_baseline_wing_file_is_the_baseline(tmp_path):
     path = tmp_path / "wing.toml"
     path.write_text(BASELINE_TOML)
     assert load_wing(path).describe() == baseline().describe()
@@ -147,3 +147,22 @@ def test_exported_joint_damping_of_twelve_bending_modes_is_accepted():
     damping = equivalent_modal_damping(wing, 0.873, damping_ratio_to_beta(0.02, 0.873))
     assert np.abs(damping.as_array()).max() > 1e3
     assert replace(wing, damping=damping).damping is damping
+
+
+def test_chain_limit_is_the_section_rigid_beam_like_with_like():
+    # The chain's sections have no trapeze term and carry the tension through each segment's
+    # mass centre, and its hinges give the section-rigid lag (docs/derivations/model.md,
+    # section 5; docs/derivations/lag_kinematics.md): k_A = 0, e_A = e, section lag; the
+    # rest of the wing, its modes included, as it was. For the baseline (e_A = e already) it
+    # is the paper check's "section" model.
+    from dataclasses import replace
+
+    wing = replace(baseline(bending_modes=6, torsion_modes=4), centroid_offset=0.05)
+    limit = wing.chain_limit()
+    described = limit.describe()
+    assert described["area_gyration2"] == 0.0 and described["lag_kinematics"] == "section"
+    assert described["centroid_offset"] == wing.describe()["cg_offset"]
+    assert replace(limit, area_gyration2=wing.area_gyration2, centroid_offset=0.05,
+                   lag_kinematics=wing.lag_kinematics) == wing  # fmt: skip
+    like = baseline(area_gyration2=0.0, lag_kinematics="section")
+    assert baseline().chain_limit().describe() == like.describe()

@@ -116,14 +116,7 @@ def hawkmoth_variants(wing: WingDefinition, modes: tuple) -> tuple:
         ``section-damped``.
     """
     undamped = ModalDamping(0.0)
-    like = replace(
-        wing,
-        area_gyration2=0.0,
-        centroid_offset=wing.cg_offset,
-        bending_modes=modes[0],
-        torsion_modes=modes[1],
-        lag_kinematics="section",
-    )
+    like = wing.with_modes(*modes).chain_limit()
     described = _damping_label(wing.damping)
     return (
         ModalVariant(
