@@ -421,6 +421,16 @@ def add_out(parser, default: str, what: str) -> None:
     )
 
 
+def add_adaptive(parser, what: str) -> None:
+    """--adaptive STRIDE: the chain diagrams on an adaptive mesh; ``what`` opens the help."""
+    parser.add_argument(
+        "--adaptive",
+        type=quantity(qty.COARSE_STRIDE),
+        metavar="STRIDE",
+        help=f"{what}; STRIDE in {qty.COARSE_STRIDE.allowed}, default: every point",
+    )
+
+
 def add_quiet(parser) -> None:
     """--quiet: no progress bar."""
     parser.add_argument("--quiet", action="store_true", help="no progress bar")

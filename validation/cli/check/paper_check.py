@@ -48,14 +48,11 @@ def add_arguments(parser) -> None:
         metavar="N1,N2,N3",
         help="the chain's N ladder, doubling at each step, first N >= 10, extrapolated per point",
     )
-    parser.add_argument(
-        "--adaptive",
-        type=options.quantity(qty.COARSE_STRIDE),
-        metavar="STRIDE",
-        help="the chain diagrams of the (Phi, s) mesh on an adaptive mesh, as "
+    options.add_adaptive(
+        parser,
+        "the chain diagrams of the (Phi, s) mesh on an adaptive mesh, as "
         "`flapwing diagram --model chain --adaptive` (docs/derivations/chain_diagrams.md, 4); "
-        "the spot checks then sample computed points only; "
-        f"STRIDE in {qty.COARSE_STRIDE.allowed}, default: every point",
+        "the spot checks then sample computed points only",
     )
     parser.add_argument(
         "--modes",

@@ -77,15 +77,12 @@ def add_arguments(parser) -> None:
         "after another (the uniform sweep the default staged sweep is checked against; "
         "docs/derivations/chain_diagrams.md)",
     )
-    parser.add_argument(
-        "--adaptive",
-        type=options.quantity(qty.COARSE_STRIDE),
-        metavar="STRIDE",
-        help="chain only: an adaptive mesh, every STRIDE-th point first, halving the spacing "
+    options.add_adaptive(
+        parser,
+        "chain only: an adaptive mesh, every STRIDE-th point first, halving the spacing "
         "only within 2 cells of where the verdict or the modal oracle (4 + 2 modes) changes; "
         "the other points get their cell's verdict and no value "
-        "(docs/derivations/chain_diagrams.md, 4); "
-        f"STRIDE in {qty.COARSE_STRIDE.allowed}, default: every point",
+        "(docs/derivations/chain_diagrams.md, 4)",
     )
     parser.add_argument(
         "--fliers",
