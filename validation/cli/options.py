@@ -422,7 +422,14 @@ def add_out(parser, default: str, what: str) -> None:
 
 
 def add_adaptive(parser, what: str) -> None:
-    """--adaptive STRIDE: the chain diagrams on an adaptive mesh; ``what`` opens the help."""
+    """--adaptive STRIDE: the chain diagrams on an adaptive mesh (mjcf/adaptive_mesh.py).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+    what : str
+        The help's opening: what the option does for this command.
+    """
     parser.add_argument(
         "--adaptive",
         type=quantity(qty.COARSE_STRIDE),
