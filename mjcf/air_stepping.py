@@ -91,7 +91,10 @@ class AirStepper:
         ndarray, shape (nv,)
         """
         left, right = self._left_and_right(data)
-        return scipy.linalg.solve(left, right + applied, assume_a="pos")
+        # Cholesky without a condition estimate: the drives' armature (mjcf.motion) puts
+        # cond(M) near 1/eps at N = 20, which scipy.linalg.solve warns about at every step;
+        # the factorisation is backward stable and the drive rows are not used
+        return scipy.linalg.cho_solve(scipy.linalg.cho_factor(left), right + applied)
 
     def step(self, data: mujoco.MjData, applied: np.ndarray) -> None:
         """Advance ``data`` by one step (in place).

@@ -1,4 +1,4 @@
-"""Finite-amplitude maps: one row of fixed s at a time (a sweep's work item).
+"""Finite-amplitude maps: points of one row of fixed s at a time (a sweep's work item).
 
 Along a row the chain is built and identified once (the frame-rate matrices do not depend on
 Phi or Theta); each point then gets MuJoCo's step for its flight condition and its critical

@@ -184,20 +184,24 @@ def test_the_chain_meets_multiple_scales_near_the_upper_edge():
 
 
 @pytest.mark.concurrency
-def test_a_map_resumes_bit_identically(tmp_path):
+def test_a_map_resumes_bit_identically(tmp_path, monkeypatch):
     # a 3 x 3 map of the N = 4 chain on the sweep machinery (local processes): a rerun in the
-    # same folder computes nothing and gives the same records; a fresh folder, the same too
+    # same folder computes nothing and gives the same records; a fresh folder split into
+    # blocks of 2 points per item (2 blocks per row), the same records too
     from flapwing.validation.plotting import plot_amplitude_map
+    from flapwing.validation.runs import amplitude_map
     from flapwing.validation.runs.amplitude_map import compute_map, map_axes, regions, write_map
 
     strokes, ratios = map_axes(3, 180.0, 1.2)
     settings = AmplitudeSettings(periods=20)
     first = compute_map(baseline(), 0.0, strokes, ratios, 4, settings, tmp_path / "a")
     lines = (tmp_path / "a" / "points.jsonl").read_text().splitlines()
-    assert len(lines) == 3  # one item per row
+    assert len(lines) == 3  # one item per row: 3 points fit in one block
     again = compute_map(baseline(), 0.0, strokes, ratios, 4, settings, tmp_path / "a")
     assert (tmp_path / "a" / "points.jsonl").read_text().splitlines() == lines  # nothing rerun
+    monkeypatch.setattr(amplitude_map, "POINTS_PER_ITEM", 2)
     fresh = compute_map(baseline(), 0.0, strokes, ratios, 4, settings, tmp_path / "b")
+    assert len((tmp_path / "b" / "points.jsonl").read_text().splitlines()) == 6
     assert json.dumps(first.records) == json.dumps(again.records) == json.dumps(fresh.records)
     assert first.outcome[:, 0].tolist() == [0, 0, 0]  # Phi = 0: no motion, stable, not run
     paths = write_map(first, tmp_path / "a")

@@ -1,8 +1,9 @@
 """Finite-amplitude maps as a resumable sweep (docs/derivations/finite_amplitude.md, 4).
 
-Each row of fixed s is one work item of a resumable sweep (validation/runs/sweep.py: local
-processes or Dask, DIR/points.jsonl), computed by mjcf.amplitude_map.amplitude_row;
-:func:`compute_map` assembles the rows into an :class:`AmplitudeMap`. The map is summarised
+Each block of up to POINTS_PER_ITEM points of a row of fixed s is one work item of a resumable
+sweep (validation/runs/sweep.py: local processes or Dask, DIR/points.jsonl), computed by
+mjcf.amplitude_map.amplitude_row; :func:`compute_map` assembles the blocks into the rows of an
+:class:`AmplitudeMap`. The map is summarised
 per connected unstable region: how many of its points are harmless (saturating below 1 % of
 span) and how many break the wing (:func:`regions`, :func:`write_map`); it is drawn beside
 the linear diagram of the same chain by validation.plotting.plot_amplitude_map.
@@ -28,6 +29,7 @@ from .sweep import ResultStore, WorkItem, raise_recorded, run_sweep
 
 OUTCOMES = ("decays", "saturates", "unsettled", "diverges")
 HARMLESS = 0.01  # saturating below 1 % of span
+POINTS_PER_ITEM = 8  # a work item: a block of a row (work_items)
 
 
 def map_axes(grid: int, max_stroke_deg: float, max_ratio: float):
@@ -142,7 +144,14 @@ def _digest(wing: WingDefinition, theta, strokes, segments, settings) -> str:
 
 
 def work_items(wing, theta, strokes, ratios, segments, settings) -> list[WorkItem]:
-    """One item per row; the key names Theta, N, s and a digest of every other input.
+    """One item per block of at most POINTS_PER_ITEM points of a row; the key names Theta, N,
+    s, the block's Phi range and a digest of every other input.
+
+    A row is split because its cost is uneven: a point that saturates late runs all P periods
+    (27 s of CPU at N = 20, P = 200, both starts) and one that breaks at once a few, so whole
+    rows left one worker running alone at the end of a map. Each block identifies the row's
+    chain again (mjcf.amplitude_map.amplitude_row; 0.06 s of CPU at N = 20); the points' values do not
+    depend on the blocks.
 
     Parameters
     ----------
@@ -155,16 +164,26 @@ def work_items(wing, theta, strokes, ratios, segments, settings) -> list[WorkIte
     Returns
     -------
     list of WorkItem
+        Row by row (s ascending), each row's blocks in the order of ``strokes``.
     """
     digest = _digest(wing, theta, strokes, segments, settings)
+    blocks = _blocks(strokes)
     return [
         WorkItem(
-            f"amplitude/Theta{theta:g}/N{segments}/s{ratio:.9g}#{digest}",
+            f"amplitude/Theta{theta:g}/N{segments}/s{ratio:.9g}"
+            f"/Phi{block[0]:.9g}-{block[-1]:.9g}#{digest}",
             amplitude_row,
-            (wing, theta, float(ratio), tuple(float(v) for v in strokes), segments, settings),
+            (wing, theta, float(ratio), block, segments, settings),
         )
         for ratio in ratios
+        for block in blocks
     ]
+
+
+def _blocks(strokes) -> list[tuple]:
+    """``strokes`` in consecutive blocks of nearly equal size, at most POINTS_PER_ITEM each."""
+    count = -(-len(strokes) // POINTS_PER_ITEM)
+    return [tuple(float(v) for v in part) for part in np.array_split(np.asarray(strokes), count)]
 
 
 def compute_map(
@@ -186,7 +205,7 @@ def compute_map(
     scheduler : str, optional
         A Dask scheduler address; default local processes.
     progress : callable, optional
-        ``progress(done, total)`` in rows.
+        ``progress(done, total)`` in work items (blocks of rows, :func:`work_items`).
 
     Returns
     -------
@@ -201,12 +220,13 @@ def compute_map(
     results = run_sweep(
         items, ResultStore(Path(out) / "points.jsonl"), scheduler, progress=progress
     )
-    rows = []
+    points = []
     for item in items:
         record = results[item.key]
         if "error" in record:
             raise_recorded(record)
-        rows.append(record["value"])
+        points += record["value"]
+    rows = [points[k : k + len(strokes)] for k in range(0, len(points), len(strokes))]
     return AmplitudeMap(
         np.asarray(strokes), np.asarray(ratios), theta, segments, settings, wing.describe(), rows
     )
