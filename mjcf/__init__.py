@@ -1,24 +1,16 @@
 """flapwing.mjcf: the wing as a MuJoCo chain of rigid segments, and its Floquet multipliers.
 
-chain (the MjSpec builder and ``build_chain``), calibration (EI_0, GJ_0 from the model's
-own matrices), timestep (MuJoCo's step per flight condition), motion (prescribed drive and
-homogenisation), rollouts (batched rollouts with divergence detection), estimators (the
-registry of growth-rate estimators: continuous, linearized, rollout), results (their
-common result, ``MujocoFloquet``), continuous (the
-continuous-time linearised map), stepped (MuJoCo's time-stepped map), subspace (restarted
-rollouts), linear (rotating frequencies), damping (joint damping and its modal
-equivalent), reduced (the chain on its lowest modes), diagram (the chain's own stability
-diagrams), chain_sweep (their staged sweep and its shortcuts), adaptive_mesh and
-adaptive_diagram (a diagram computed only near its boundaries), buckling (lateral buckling
-of the chain), messages (MuJoCo's warnings routed into Python logging).
+Subpackages, each a layer that imports only the ones before it:
 
-In a fluid (docs/derivations/air_chain.md): fluid (MuJoCo's ellipsoid model on one plate per
-segment, its coefficients, the strip-theory added mass), plate_kinematics (the plates'
-Jacobians and their rates), added_mass (the acceleration reaction MuJoCo leaves out),
-air_stepping (time steps with the added mass solved implicitly), plate_forces (drag and lift
-linearised plate by plate), air_map (the continuous-time map in air), air_reduced (diagram
-columns in air), air_modes (still-air modes and the equivalent damping of the drag). No rerun
-or matplotlib.
+* chain: building the chain (its plates in a fluid included) and running it;
+* linear: its linearised maps in vacuum, reduced modes, buckling;
+* air: the chain in a fluid (docs/derivations/air_chain.md);
+* diagrams: its own stability diagrams over the N ladder, adaptive meshes, in air;
+* amplitude: the nonlinear chain after an instability starts.
+
+On top, estimators (the registry of growth-rate estimators: continuous, linearized, rollout,
+in vacuum or a fluid: ``chain_floquet``) and forced_rollouts (the periodic forced response in a
+fluid). No rerun or matplotlib.
 
     >>> from flapwing.mjcf import chain_floquet
     >>> from flapwing.modal import FlightCondition, baseline
@@ -26,20 +18,20 @@ or matplotlib.
     >>> chain.max_multiplier, chain.stable
 """
 
-from . import messages
+from .chain import messages
 
 messages.install()
 
-from .adaptive_mesh import AdaptiveMesh  # noqa: E402
-from .buckling import ChainBuckling, chain_critical_load  # noqa: E402
-from .chain import HINGE_ORDERS, ChainLayout, ChainModel, build_chain  # noqa: E402
-from .chain_sweep import ChainShortcuts  # noqa: E402
-from .continuous import continuous_monodromy, identify  # noqa: E402
-from .diagram import compute_chain_diagram  # noqa: E402
+from .chain.model import HINGE_ORDERS, ChainLayout, ChainModel, build_chain  # noqa: E402
+from .chain.motion import PrescribedMotion  # noqa: E402
+from .diagrams.adaptive_mesh import AdaptiveMesh  # noqa: E402
+from .diagrams.ladder import compute_chain_diagram  # noqa: E402
+from .diagrams.sweep import ChainShortcuts  # noqa: E402
 from .estimators import ESTIMATORS, chain_floquet  # noqa: E402
-from .motion import PrescribedMotion  # noqa: E402
-from .reduced import ChainModes, chain_modes  # noqa: E402
-from .results import MujocoFloquet  # noqa: E402
+from .linear.buckling import ChainBuckling, chain_critical_load  # noqa: E402
+from .linear.continuous import continuous_monodromy, identify  # noqa: E402
+from .linear.reduced import ChainModes, chain_modes  # noqa: E402
+from .linear.results import MujocoFloquet  # noqa: E402
 
 __all__ = [
     "ESTIMATORS",

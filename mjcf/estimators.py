@@ -29,23 +29,23 @@ from flapwing.modal.resolution import (
 )
 from flapwing.modal.wing import WingDefinition, require_wing
 
-from .air_map import air_monodromy, identify_air
-from .air_stepping import air_linearized_monodromy
-from .chain import BEND_TWIST, ChainModel, build_chain, with_timestep
-from .continuous import (
+from .air.continuous import air_monodromy, identify_air
+from .air.stepping import air_linearized_monodromy
+from .chain.damping import damping_ratio_to_beta, require_undamped
+from .chain.fluid import ChainFluid
+from .chain.model import BEND_TWIST, ChainModel, build_chain, with_timestep
+from .chain.motion import PrescribedMotion
+from .chain.timestep import DEFAULT_H_OMEGA_MAX, stepping_timestep
+from .linear.continuous import (
     MAGNUS_REFINE_TOLERANCE,
     MAGNUS_STEP_CAP,
     continuous_monodromy,
     identify,
 )
-from .damping import damping_ratio_to_beta, require_undamped
-from .fluid import ChainFluid
-from .motion import PrescribedMotion
-from .reduced import BASIS_REACH, RETAINED_MODES, RITZ_TOLERANCE, modes_of
-from .results import MujocoFloquet
-from .stepped import linearized_monodromy
-from .subspace import ROLLOUT_TOLERANCE, STALL_FACTOR, STALL_PERIODS, rollout_growth
-from .timestep import DEFAULT_H_OMEGA_MAX, stepping_timestep
+from .linear.reduced import BASIS_REACH, RETAINED_MODES, RITZ_TOLERANCE, modes_of
+from .linear.results import MujocoFloquet
+from .linear.stepped import linearized_monodromy
+from .linear.subspace import ROLLOUT_TOLERANCE, STALL_FACTOR, STALL_PERIODS, rollout_growth
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ class Estimator:
         The keyword options it accepts.
     in_fluid : callable or None
         ``in_fluid(chain, condition, kinematics, **options)`` for a chain in a fluid
-        (mjcf.air_map, mjcf.air_stepping); None: the estimator is vacuum-only.
+        (mjcf.air.continuous, mjcf.air.stepping); None: the estimator is vacuum-only.
     """
 
     name: str
@@ -107,7 +107,7 @@ def _reduced(
     modes: int = RETAINED_MODES,
     ritz_tolerance: float = RITZ_TOLERANCE,
 ):
-    """The chain reduced onto its lowest modes and their static corrections (mjcf.reduced),
+    """The chain reduced onto its lowest modes and their static corrections (mjcf.linear.reduced),
     through the modal Floquet kernels: what chain diagrams compute per point, with the same
     resolution (an unconverged refinement, a basis that leaves out modes within BASIS_REACH
     flap frequencies)."""
@@ -222,7 +222,7 @@ def stepping_chain(
     kinematics: Kinematics,
     h_omega_max: float = DEFAULT_H_OMEGA_MAX,
 ) -> ChainModel:
-    """The chain with MuJoCo's step for this flight condition (mjcf.timestep).
+    """The chain with MuJoCo's step for this flight condition (mjcf.chain.timestep).
 
     Parameters
     ----------
@@ -264,7 +264,7 @@ def chain_floquet(
     Parameters
     ----------
     wing : WingDefinition
-        Its damping must be zero (:func:`mjcf.damping.require_undamped`).
+        Its damping must be zero (:func:`mjcf.chain.damping.require_undamped`).
     condition : FlightCondition
         s must be > 0 for a chain.
     segments : int
@@ -278,7 +278,7 @@ def chain_floquet(
     h_omega_max : float
         h omega_max of MuJoCo's step (time-stepped estimators only).
     fluid : ChainFluid, optional
-        The medium (mjcf.fluid); None or a density of 0: vacuum, exactly the vacuum path.
+        The medium (mjcf.chain.fluid); None or a density of 0: vacuum, exactly the vacuum path.
     **options
         The estimator's own options (``Estimator.options``).
 

@@ -1,12 +1,12 @@
 """The chain's periodic forced response: nonlinear rollouts under the drive alone, in a fluid.
 
-A forced run applies only the drive part of the homogenising force (mjcf.motion): the
+A forced run applies only the drive part of the homogenising force (mjcf.chain.motion): the
 inertial loading of the prescribed motion and MuJoCo's fluid forces, with the added mass
-taken implicitly (mjcf.air_stepping), then deflect the wing through the full nonlinear
+taken implicitly (mjcf.air.stepping), then deflect the wing through the full nonlinear
 dynamics of the chain. The periodic response is the fixed point x = P(x) of the one-period
 map P of the elastic state (hinge angles and rates at t = 0), found by Newton's iteration
 started with the Jacobian of MuJoCo's time-stepped map about the rigid motion
-(mjcf.air_stepping.air_linearized_monodromy, 4N rollouts) and corrected by Broyden's rank-one
+(mjcf.air.stepping.air_linearized_monodromy, 4N rollouts) and corrected by Broyden's rank-one
 updates as the orbit's nonlinearity moves it: one rollout of a period per iteration. The
 fixed point exists whatever the stability; whether it attracts is the multipliers' verdict.
 Where Newton's iteration stalls or leaves the range the chain can follow and the orbit
@@ -27,12 +27,12 @@ from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.errors import SimulationDiverged
 from flapwing.modal.wing import WingDefinition
 
-from . import messages
-from .air_stepping import AirStepper, _check_state, air_linearized_monodromy, homogenising_forces
-from .chain import ChainModel, build_chain
+from .air.stepping import AirStepper, _check_state, air_linearized_monodromy, homogenising_forces
+from .chain import messages
+from .chain.fluid import ChainFluid
+from .chain.model import ChainModel, build_chain
+from .chain.motion import PrescribedMotion
 from .estimators import stepping_chain
-from .fluid import ChainFluid
-from .motion import PrescribedMotion
 
 NEWTON_ITERATIONS = 16
 # on |P(x) - x| relative to the orbit's size: the drag's |v| makes P only piecewise smooth, and

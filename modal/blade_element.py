@@ -1,4 +1,5 @@
-"""Quasi-steady blade-element loads on the strips of the deforming wing (docs/derivations/air.md section 2).
+"""Quasi-steady blade-element loads on the strips of the deforming wing (docs/derivations/air.md
+section 2).
 
 Each strip x = xi R is a flat plate of chord c in its own plane, moved by the prescribed
 flapping and feathering (Eqs. 28-29) and by the deformation: the elastic axis displaced by w
@@ -349,7 +350,7 @@ def circulatory_loads(
     """(F_t, F_n) per unit span of the translational and rotational loads (module docstring).
 
     Both act at the centre of pressure; the chain's plates take the same law
-    (mjcf.plate_law).
+    (mjcf.air.plate_law).
 
     Parameters
     ----------

@@ -58,7 +58,7 @@ class MatrixDamping:
 
     The damping of M q** + C-hat q* + S(tau) q = 0 (Eq. 30 with damping), in the modal
     coordinates q = (q_gamma, q_w); MuJoCo's joint damping is exported in this form
-    (mjcf/damping.py, docs/derivations/model.md section 5).
+    (mjcf/chain/damping.py, docs/derivations/model.md section 5).
 
     Attributes
     ----------

@@ -86,7 +86,7 @@ class StabilityDiagram:
     def unstable(self) -> np.ndarray:
         """Eq. (43): max|eig Q| > 1 + epsilon, or the array ``unstable`` where one is stored.
 
-        An adaptive chain diagram (mjcf/adaptive_diagram.py) stores its verdict, since its
+        An adaptive chain diagram (mjcf/diagrams/adaptive.py) stores its verdict, since its
         filled points have a verdict and no max|mu|.
         """
         if "unstable" in self.arrays:
@@ -677,7 +677,7 @@ def sweep_diagram(
     block_task : callable, optional
         ``block_task(flap_strokes_deg, block_ratios) -> (max_multiplier, steps)``, each of
         shape (rows, columns): the rows of a block computed by another method than the
-        Floquet kernels of ``stiffness`` (the chain in a fluid, mjcf.air_diagram).
+        Floquet kernels of ``stiffness`` (the chain in a fluid, mjcf.diagrams.air).
 
     Returns
     -------

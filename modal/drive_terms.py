@@ -23,7 +23,7 @@ import numpy as np
 SAMPLES = 256  # per period: 128 harmonics, far beyond any drive's bandwidth
 # relative to the largest term at Phi = pi: Eq. (36)'s smallest genuine term is 5e-5 of it and
 # its round-off 4e-16; a chain identified from mj_inverse carries difference noise of 1e-13 to
-# 4e-9 (an exact zero at Theta = 0 identified as 3.6e-9 in the reduced basis of mjcf.reduced
+# 4e-9 (an exact zero at Theta = 0 identified as 3.6e-9 in the reduced basis of mjcf.linear.reduced
 # at N = 40), at or below its 1e-8 identification error, so nothing resolved is cut
 SVD_TOLERANCE = 1e-8
 RECONSTRUCTION = 1e-7  # the decomposition must give back the tables to this (relative)

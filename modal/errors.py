@@ -47,6 +47,6 @@ class ParameterError(ValueError):
 class SimulationDiverged(RuntimeError):
     """A simulation diverged: no result is returned. The message says where and why.
 
-    Raised with one argument, the message (mjcf/rollouts.py names N, h, the time and the
+    Raised with one argument, the message (mjcf/chain/rollouts.py names N, h, the time and the
     cause).
     """

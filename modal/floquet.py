@@ -183,7 +183,7 @@ def rule_multipliers(
 
     :func:`max_multipliers` is this followed by :func:`refined_multipliers` at every point;
     the two stages apart let a caller refine only the points whose value it will report
-    (mjcf/chain_sweep.py).
+    (mjcf/diagrams/sweep.py).
 
     Parameters
     ----------
@@ -363,7 +363,8 @@ def floquet(
         explicitly, exactly these steps are used (per-point control, no refinement).
 
     air : AirCondition, optional
-        The air around the wing (docs/derivations/air.md); default None, vacuum (the paper's model). A
+        The air around the wing (docs/derivations/air.md); default None, vacuum (the paper's model).
+        A
         density ratio of 0 is vacuum too: the same code and result, to the bit.
 
     Returns

@@ -14,7 +14,7 @@ Its linear equations about the rigid motion are M q** + C q* + K q = 0 with::
     K = K_e + sum_{i<=j} (2 - delta_ij) w_i w_j Q_ij + sum_i a_i L_i,   C = D + sum_i w_i G_i,
 
 exactly (centrifugal forces are quadratic in w, Euler forces linear in a, Coriolis forces
-linear in w). The MuJoCo chain's matrices are identified in this form (mjcf.continuous),
+linear in w). The MuJoCo chain's matrices are identified in this form (mjcf.linear.continuous),
 and Eq. (36)'s seven terms map onto it (modal_frame_system), so one Magnus integrator
 serves both models and a term can be switched off on either side by zeroing one matrix.
 """
@@ -136,7 +136,7 @@ class FrameRateSystem:
 
     K = K_e + sum_{i<=j} (2 - delta_ij) w_i w_j Q_ij + sum_i a_i L_i, C = D + sum_i w_i G_i
     (docs/derivations/model.md, section 6). Built by :func:`modal_frame_system` for the beam or
-    identified from MuJoCo by mjcf/continuous.py for the chain; n is the number of
+    identified from MuJoCo by mjcf/linear/continuous.py for the chain; n is the number of
     coordinates (modes, or the chain's 2N elastic hinges).
 
     Attributes

@@ -4,7 +4,8 @@ A system M y** + K(t) y = 0 with M = I and K = s^2 K_e + sum (2 - delta_ij) w_i 
 sum a_i L_i (modal.frame_form) is grouped by powers of Phi for the kernels of
 modal.floquet, using w and a of the feather frame (docs/derivations/model.md, section 6):
 
-    w_x = (Theta/2) theta-hat*,  w_y = (Phi/2) phi-hat* sin(theta),  w_z = (Phi/2) phi-hat* cos(theta),
+    w_x = (Theta/2) theta-hat*,  w_y = (Phi/2) phi-hat* sin(theta),  w_z = (Phi/2) phi-hat*
+    cos(theta),
     a_x = (Theta/2) theta-hat**,
     a_y = (Phi/2) (phi-hat** sin(theta) + (Theta/2) phi-hat* theta-hat* cos(theta)),
     a_z = (Phi/2) (phi-hat** cos(theta) - (Theta/2) phi-hat* theta-hat* sin(theta)),
@@ -41,15 +42,16 @@ class FrameRateStiffness(TabulatedStiffness):
         The largest Phi that will be asked for.
     """
 
-    # The reduced chain's stronger second drive harmonic (docs/derivations/floquet_method.md, section 5)
+    # The reduced chain's stronger second drive harmonic (docs/derivations/floquet_method.md,
+    # section 5)
     # leaves the step rule 9e-4 off at max|mu| = 1.3 and 3.5e-3 at 10..1e4 (N = 20, 121 x 121,
     # Theta = 150 deg): every strongly unstable point is refined
     refine_above = 1.25
-    # A tenth of the chain diagrams' 1e-3 truncation target (mjcf/diagram.py):
+    # A tenth of the chain diagrams' 1e-3 truncation target (mjcf/diagrams/ladder.py):
     # against 1e-5, the 121 x 121 N = 20 sweep at Theta = 120 deg takes 115 s instead of 172 s
     # and resolved values move by at most 1.7e-4 (docs/derivations/floquet_method.md, section 5)
     refine_tolerance = 1e-4
-    # No ceiling: the staged sweep (mjcf/chain_sweep.py) decides which points to refine from
+    # No ceiling: the staged sweep (mjcf/diagrams/sweep.py) decides which points to refine from
     # the rule values at every N, and the uniform sweep refines every strongly unstable point
     refine_below = math.inf
 

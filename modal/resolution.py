@@ -8,14 +8,14 @@ machine-readable reason, when only the verdict of Eq. (43) can be trusted. The r
   growing with the mode count of the modal model and with N of the chain; the instability is
   real, its size is not a property of the wing.
 * ``refinement_not_converged``: the a posteriori step refinement (modal.adiabatic for
-  diagrams, modal.floquet and mjcf.continuous for single points) reached its step cap before
+  diagrams, modal.floquet and mjcf.linear.continuous for single points) reached its step cap before
   two successive values agreed to its tolerance.
 * ``below_basis_reach``: the reduced chain's basis leaves out modes within reach of the drive
-  (mjcf.reduced.BASIS_REACH).
+  (mjcf.linear.reduced.BASIS_REACH).
 * ``rollout_not_converged``: the restarted rollouts' uncertainty is above their tolerance
-  (mjcf.subspace): a neutral spectrum (a stable point) or two largest multipliers too close.
+  (mjcf.linear.subspace): a neutral spectrum (a stable point) or two largest multipliers too close.
 
-Diagrams carry a boolean array ``resolved`` (modal.diagram, mjcf/diagram.py);
+Diagrams carry a boolean array ``resolved`` (modal.diagram, mjcf/diagrams/ladder.py);
 single points a ``resolved`` flag and ``unresolved_reasons`` in their JSON record and a note on
 their one-line summary.
 """
@@ -39,7 +39,8 @@ RESOLVED_MAX_MULTIPLIER = 100.0
 # (the reduced chain); the skips below take sigma within (1 -+ e) sigma_rule. Measured
 # |sigma_rule / sigma - 1| at most 0.048, 0.090 (0.059 where the refinement met its tolerance)
 # and 0.066 for the chain at N = 20, 40, 80 (docs/derivations/chain_diagrams.md, section 2), and
-# 0.055 for Eq. (36) over sixteen 121 x 121 diagrams (docs/derivations/floquet_method.md, section 5):
+# 0.055 for Eq. (36) over sixteen 121 x 121 diagrams (docs/derivations/floquet_method.md, section
+# 5):
 # so |sigma / sigma_rule - 1| <= 0.090 / (1 - 0.090) = 0.099
 RULE_GROWTH_ERROR = 0.1
 # A rule value above CERTAINLY_UNRESOLVED has sigma above (1 + RULE_GROWTH_MARGIN) times

@@ -9,7 +9,7 @@ of ratio
 
     zeta_eq = W / (2 pi omega^2 a^2 phi^T (M + M_a) phi),
 
-(the definition mjcf.air_modes.equivalent_damping uses for the chain). For a quadratic
+(the definition mjcf.air.still_modes.equivalent_damping uses for the chain). For a quadratic
 drag zeta_eq grows in proportion to the amplitude. The amplitude is the tip's: w/R for a
 bending mode, the twist in radians for a torsion mode.
 """
@@ -31,7 +31,7 @@ from .physical import PhysicalWing
 from .quadrature import span_quadrature
 from .still_air import _family
 
-CYCLE_SAMPLES = 64  # Gauss-Legendre nodes per cycle, as the chain's (mjcf.air_modes)
+CYCLE_SAMPLES = 64  # Gauss-Legendre nodes per cycle, as the chain's (mjcf.air.still_modes)
 
 
 def still_mode_shapes(physical: PhysicalWing, medium: Medium, model=QuasiSteadyModel()):

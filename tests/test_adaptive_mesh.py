@@ -1,4 +1,4 @@
-"""The adaptive mesh (mjcf/adaptive_mesh.py) on verdicts known in closed form.
+"""The adaptive mesh (mjcf/diagrams/adaptive_mesh.py) on verdicts known in closed form.
 
 The classifiers are analytic regions of the mesh, so the full mesh's verdict is known at
 every point and the adaptive result is compared with it exactly: a region wider than a
@@ -9,7 +9,7 @@ margin's job); and no point is ever computed twice.
 
 import numpy as np
 import pytest
-from flapwing.mjcf.adaptive_mesh import (
+from flapwing.mjcf.diagrams.adaptive_mesh import (
     AdaptiveMesh,
     adaptive_verdicts,
     level_indices,

@@ -1,7 +1,9 @@
-"""The adiabatic Floquet method (modal.adiabatic, docs/derivations/floquet_method.md) against DOP853,
+"""The adiabatic Floquet method (modal.adiabatic, docs/derivations/floquet_method.md) against
+DOP853,
 the splitting method and its own exact structure.
 
-Method error, as measured (docs/derivations/floquet_method.md, sections 6 and 7): the step rule keeps
+Method error, as measured (docs/derivations/floquet_method.md, sections 6 and 7): the step rule
+keeps
 the relative error of max|mu| below 1e-5 per band of Phi (fitted so; the largest seen on
 51,686 8 + 4 column points was 9.0e-6, at DOP853 reference points 4.3e-6 for 8 + 4 and
 2.3e-6 for 12 + 10), and stable undamped points sit on |mu| = 1 to round-off (6.4e-14).
@@ -233,7 +235,7 @@ def test_a_point_with_every_mode_eliminated_is_neutral():
     # the splitting method finds to round-off (ROUND_OFF); the paper's 2 zeta I gives
     # e^(-2 pi zeta). Also with the time-reversible path (Theta = 0), the MuJoCo chain (N = 20,
     # whole) and at s = 1000. At (180 deg, 50), 32 steps: omega_e = 58, one mode retained.
-    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.mjcf.linear.reduced import chain_modes
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 
     wing = baseline()
@@ -267,7 +269,7 @@ def test_reduced_chain_through_both_methods():
     # RULE_TOLERANCE on max|mu| itself, as measured. The splitting
     # reference is within 1e-13 of DOP853 at these points. The (150, 1.0) point also needs the
     # validity bump: at the rule's N = 32 an eliminated mode is too soft for the drive.
-    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.mjcf.linear.reduced import chain_modes
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 
     wing = baseline()
@@ -291,7 +293,7 @@ def test_deep_points_are_refined_until_the_growth_converges():
     # below the tolerance does not bound the error (docs/derivations/floquet_method.md, section 5),
     # so the check is on the measured value: 2e-5, 80 times the error of that comparison and a
     # fifth of the tolerance, so that a refinement stopping one doubling early fails it.
-    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.mjcf.linear.reduced import chain_modes
     from flapwing.modal.frame_form import magnus_monodromy
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 
@@ -314,7 +316,7 @@ def test_deep_points_are_refined_until_the_growth_converges():
 def test_refinement_that_reaches_its_cap_is_flagged(monkeypatch):
     # a strongly unstable point of the reduced chain (max|mu| ~ 9e5 at (120, 0.43)) whose
     # refinement may not double past its first step count: kept, with its steps negated
-    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.mjcf.linear.reduced import chain_modes
     from flapwing.modal import adiabatic
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 
@@ -359,7 +361,7 @@ def test_predicted_refusals_reach_the_step_counts_of_the_bumps():
     # candidate whose cutoff retains every failing mode is the count the bumps climb to.
     # The reduced chain at N = 20 is refused at most points of moderate s under feathering
     # (a correction direction soft against the drive); points across s, both verdicts
-    from flapwing.mjcf.reduced import chain_modes
+    from flapwing.mjcf.linear.reduced import chain_modes
     from flapwing.modal import adiabatic
     from flapwing.modal.frame_stiffness import FrameRateStiffness
 

@@ -5,11 +5,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from flapwing.mjcf.air_modes import equivalent_damping as chain_equivalent_damping
-from flapwing.mjcf.air_modes import still_modes
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.fluid import FLAT_PLATE, ChainFluid
-from flapwing.mjcf.rigid_forces import chain_wing_forces
+from flapwing.mjcf.air.rigid_forces import chain_wing_forces
+from flapwing.mjcf.air.still_modes import equivalent_damping as chain_equivalent_damping
+from flapwing.mjcf.air.still_modes import still_modes
+from flapwing.mjcf.chain.fluid import FLAT_PLATE, ChainFluid
+from flapwing.mjcf.chain.model import build_chain
 from flapwing.modal.aero_coefficients import section_coefficients
 from flapwing.modal.aero_matrices import rigid_wing_forces
 from flapwing.modal.air_stiffness import AirCondition
@@ -116,7 +116,7 @@ def test_chain_added_mass_forces_equal_the_blade_element_ones():
 
 def test_chain_kutta_lift_is_the_translational_lift_of_the_fits():
     # MuJoCo's Kutta lift on a thin plate, (pi/4) C_K sin(2 alpha) with C_K from the peak of
-    # Dickinson's C_L (mjcf.fluid), against the fits' C_L(alpha): the mean lift of the
+    # Dickinson's C_L (mjcf.chain.fluid), against the fits' C_L(alpha): the mean lift of the
     # Manduca stroke agrees to 0.2 % (measured 9.94 against 9.92 mN at N = 20); 1 %
     wing = baseline()
     condition = FlightCondition(120.0, 1.0, 110.0)

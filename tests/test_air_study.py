@@ -91,7 +91,7 @@ def test_modal_margins_follow_the_diagram_lines_through_the_point():
 
 def test_stroke_averaged_damping_agrees_between_the_two_models():
     # independent models of the same loads: the modal strip loads (modal.aero_matrices) and
-    # the chain's plates (mjcf.air_map) at N = 8; first bending and first torsion, 2 %
+    # the chain's plates (mjcf.air.continuous) at N = 8; first bending and first torsion, 2 %
     # (the chain's discretisation at N = 8 moves the still-air frequencies by < 0.3 %)
     point = margins.OperatingPoint.of(MANDUCA)
     settings = margins.MarginSettings(modes=(2, 1), reported_modes=2)

@@ -1,4 +1,4 @@
-"""Finite amplitude of the MuJoCo chain (mjcf/amplitude.py,
+"""Finite amplitude of the MuJoCo chain (mjcf/amplitude/point.py,
 docs/derivations/finite_amplitude.md): the linear phase against the Floquet map, the response
 period against the critical multiplier, the energy balance, the forced response, the
 single-mode theory, and the command line."""
@@ -8,8 +8,8 @@ import math
 from dataclasses import replace
 
 import pytest
-from flapwing.mjcf.amplitude import AmplitudeSettings, finite_amplitude
-from flapwing.mjcf.envelope import multiplier_kind
+from flapwing.mjcf.amplitude.envelope import multiplier_kind
+from flapwing.mjcf.amplitude.point import AmplitudeSettings, finite_amplitude
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.kinematics import Kinematics, shape_from_coefficients
 from flapwing.modal.wing import baseline
@@ -56,7 +56,8 @@ def test_the_linear_phase_grows_at_the_floquet_rate(segments):
 )
 def test_the_response_period_is_the_critical_multipliers(wing, stroke, ratio, theta, kind):
     # mu = |mu| e^(i theta) puts the response's lines at theta/2pi + n cycles per flap period
-    # (mjcf.envelope): 1 period, 2 periods, or quasi-periodic; the nonlinear response keeps it
+    # (mjcf.amplitude.envelope): 1 period, 2 periods, or quasi-periodic; the nonlinear response
+    # keeps it
     # through saturation or until the wing breaks (here: all but the lag tongue's bounded
     # start break, in torsion). The points were found by a scan of the N = 6 chain's
     # multipliers.

@@ -1,10 +1,10 @@
-"""Reading finite-amplitude responses (mjcf/envelope.py) on signals with known answers."""
+"""Reading finite-amplitude responses (mjcf/amplitude/envelope.py) on signals with known answers."""
 
 import math
 
 import numpy as np
 import pytest
-from flapwing.mjcf.envelope import (
+from flapwing.mjcf.amplitude.envelope import (
     departure_deflection,
     linear_growth,
     multiplier_kind,

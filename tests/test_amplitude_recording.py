@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from flapwing.mjcf.amplitude import AmplitudeSettings
+from flapwing.mjcf.amplitude.point import AmplitudeSettings
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.wing import baseline
 from flapwing.validation.recording import entity_paths, read_scalars, read_text, timeline_values

@@ -13,8 +13,8 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 import pytest
-from flapwing.mjcf.buckling import chain_critical_load, load_points, load_stiffness
-from flapwing.mjcf.chain import build_chain
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.linear.buckling import chain_critical_load, load_points, load_stiffness
 from flapwing.modal.buckling import (
     TEXTBOOK,
     coefficient_by_modes,

@@ -1,19 +1,19 @@
-"""Chain diagrams in a fluid (mjcf.air_diagram): the column maps, the ladder, the command.
+"""Chain diagrams in a fluid (mjcf.diagrams.air): the column maps, the ladder, the command.
 
-The per-N diagram must hold at every point the reduced chain's map of mjcf.air_reduced (at
+The per-N diagram must hold at every point the reduced chain's map of mjcf.air.reduced (at
 COLUMN_STEPS Magnus steps, twice that within RECHECK_BAND of |mu| = 1), the chain diagram
-mjcf.diagram's extrapolation of those values, and vacuum must stay the vacuum diagram.
+mjcf.diagrams.ladder's extrapolation of those values, and vacuum must stay the vacuum diagram.
 """
 
 import json
 
 import numpy as np
 import pytest
-from flapwing.mjcf.air_diagram import COLUMN_STEPS, compute_air_chain_diagram
-from flapwing.mjcf.air_map import CirculatoryProbe
-from flapwing.mjcf.air_reduced import air_chain_basis, air_column
-from flapwing.mjcf.diagram import extrapolate
-from flapwing.mjcf.fluid import ChainFluid
+from flapwing.mjcf.air.continuous import CirculatoryProbe
+from flapwing.mjcf.air.reduced import air_chain_basis, air_column
+from flapwing.mjcf.chain.fluid import ChainFluid
+from flapwing.mjcf.diagrams.air import COLUMN_STEPS, compute_air_chain_diagram
+from flapwing.mjcf.diagrams.ladder import extrapolate
 from flapwing.modal.air_floquet import RECHECK_BAND
 from flapwing.modal.wing import baseline
 from flapwing.validation.cli import main
@@ -50,7 +50,7 @@ def test_every_point_is_its_column_map(ladder):
 
 
 def test_the_ladder_is_extrapolated_and_stable_points_are_not_resolved(ladder):
-    # mjcf.diagram's extrapolation of ln max|mu| bounded at 0: a stable point's decay is a
+    # mjcf.diagrams.ladder's extrapolation of ln max|mu| bounded at 0: a stable point's decay is a
     # mode of the segments' scale that grows towards 1 with N, so its limit is 1 and it is
     # never resolved; the mesh holds both verdicts (the low-s points are unstable)
     out, _, _, diagram = ladder
@@ -102,7 +102,7 @@ def test_command_in_air_records_the_medium(tmp_path, capsys):
 
 def test_spot_checks_in_a_fluid_run_the_whole_chain_in_its_fluid():
     # validation/paper/spot_checks.py in air: at N = 6 the diagram's basis is the whole chain
-    # (mjcf.reduced.WHOLE_CHAIN_FRACTION), so the reduced column and the unreduced map agree
+    # (mjcf.linear.reduced.WHOLE_CHAIN_FRACTION), so the reduced column and the unreduced map agree
     # to round-off at equal Magnus steps (measured 1e-12; 1e-9 allowed), and the whole map's
     # steps were doubled until its Richardson estimate met MAGNUS_TOLERANCE
     record = spot_checks.unreduced_point(baseline(), 150.0, 0.85, 120.0, 6, AIR)

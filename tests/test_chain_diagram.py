@@ -1,6 +1,6 @@
-"""Chain diagrams (mjcf.diagram): the reduced chain through the Floquet kernels.
+"""Chain diagrams (mjcf.diagrams.ladder): the reduced chain through the Floquet kernels.
 
-The reduced chain (mjcf.reduced) must give what the unreduced chain gives, the sweep must
+The reduced chain (mjcf.linear.reduced) must give what the unreduced chain gives, the sweep must
 run it for every N of a ladder and every Theta, and the command must resume per N.
 """
 
@@ -8,11 +8,11 @@ import json
 
 import numpy as np
 import pytest
-from flapwing.mjcf.calibration import block_frequencies
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.diagram import compute_chain_diagram, extrapolate, resolved_points
+from flapwing.mjcf.chain.calibration import block_frequencies
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.diagrams.ladder import compute_chain_diagram, extrapolate, resolved_points
 from flapwing.mjcf.estimators import chain_floquet
-from flapwing.mjcf.reduced import RETAINED_MODES, chain_modes
+from flapwing.mjcf.linear.reduced import RETAINED_MODES, chain_modes
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.diagram import StabilityDiagram
 from flapwing.modal.drive_terms import drive_terms
@@ -38,7 +38,7 @@ def test_drive_terms_reproduce_every_identified_chain(segments, theta):
 
 
 def test_a_basis_of_most_of_the_chain_is_the_whole_chain():
-    # mjcf.reduced.WHOLE_CHAIN_FRACTION: at N = 20 the 16 modes and their static corrections
+    # mjcf.linear.reduced.WHOLE_CHAIN_FRACTION: at N = 20 the 16 modes and their static corrections
     # would be 37 of the 40 coordinates; the whole chain is used, in its modal coordinates
     # (K_e diagonal: the squared nonrotating frequencies, to round-off of the eigensolver)
     modes = chain_modes(baseline(), 20)
@@ -46,12 +46,13 @@ def test_a_basis_of_most_of_the_chain_is_the_whole_chain():
     assert whole.mass.shape[0] == 40
     np.testing.assert_allclose(np.sqrt(np.diag(whole.elastic_stiffness)), modes.frequencies, 1e-9)
     # a true reduction: 8 modes and 9 static corrections, the 17 coordinates
-    # docs/derivations/where_the_paper_is_wrong.md quotes (a regression count of mjcf.reduced)
+    # docs/derivations/where_the_paper_is_wrong.md quotes (a regression count of
+    # mjcf.linear.reduced)
     assert modes.reduced(modes=8, ritz_tolerance=1e-6).mass.shape[0] == 17
 
 
 def test_points_below_the_basis_reach_are_not_resolved():
-    # mjcf.reduced.BASIS_REACH = 10: at N = 40 the lowest truncated nonrotating
+    # mjcf.linear.reduced.BASIS_REACH = 10: at N = 40 the lowest truncated nonrotating
     # frequency is omega_17 = 63.4 omega_w1, so below s = 10/63.4 = 0.158 the truncated modes
     # lie within 10 flap frequencies and a point is not resolved whatever its max|mu| (at
     # s = 1/30 a point of max|mu| = 13.6 was measured 2.6e-3 off); at N = 20 the basis is the
@@ -78,7 +79,7 @@ def test_points_below_the_basis_reach_are_not_resolved():
 
 def test_reduced_chain_point_equals_the_unreduced_map():
     # the feathering validation point at N = 20: the chain's default basis (there the whole
-    # chain, mjcf.reduced) through the adiabatic kernel against the continuous-time map by
+    # chain, mjcf.linear.reduced) through the adiabatic kernel against the continuous-time map by
     # 4th-order Magnus at 128 steps, whose own error estimate there is ~3e-5 relative
     condition = FlightCondition(150.0, 0.85, 120.0)
     full = chain_floquet(baseline(), condition, segments=20, method="continuous")
@@ -97,7 +98,7 @@ def test_chain_diagram_extrapolates_each_point_and_resumes(tmp_path):
     assert by_segments.shape == (3, 5, 4)
     assert list(first.arrays["segments"]) == [10, 20, 40]
     # each point is the Richardson limit of its own three growths ln max|mu| (order observed
-    # or 1; mjcf.diagram.extrapolate), recomputed here from the per-N values
+    # or 1; mjcf.diagrams.ladder.extrapolate), recomputed here from the per-N values
     for index in [(0, 0), (2, 3), (4, 1)]:
         column = np.log(np.maximum(by_segments[(slice(None), *index)], 1.0))
         limit = np.exp(max(0.0, richardson(list(column), 1.0)[0]))
@@ -188,7 +189,7 @@ def test_full_sweep_option_of_the_diagram_command(tmp_path, capsys):
 
 
 def test_adaptive_option_of_the_diagram_command(tmp_path, capsys):
-    # --adaptive STRIDE runs the adaptive mesh (mjcf/adaptive_diagram.py) with that stride
+    # --adaptive STRIDE runs the adaptive mesh (mjcf/diagrams/adaptive.py) with that stride
     # and the default margin and oracle: the diagram records them, stores which points were
     # computed, says how many, and keeps the modal oracle's file. (On a mesh this small the
     # margin of 2 cells reaches every point: the filling is tested by
@@ -262,7 +263,7 @@ def test_staged_sweep_resumes_an_interrupted_stage_bit_identically(tmp_path):
 @pytest.mark.concurrency
 @pytest.mark.parametrize("workers", [1, 2])
 def test_chain_diagram_on_a_local_cluster_is_bit_identical(tmp_path, workers):
-    # both stages' blocks (mjcf.chain_sweep) on a real Dask LocalCluster of one and two
+    # both stages' blocks (mjcf.diagrams.sweep) on a real Dask LocalCluster of one and two
     # worker processes give the local result bit for bit: the blocks are the same kernel
     # calls on the same reduced chain, one BLAS thread throughout
     from dask.distributed import LocalCluster
@@ -312,7 +313,7 @@ def _with_a_killed_worker(out, strokes, ratios, shortcuts=None):
     (SIGKILL) while it computes a block of the chain's first stage; (diagram, the keys the
     killed worker held, the block indices that arrived in each runner call)."""
     from dask.distributed import LocalCluster
-    from flapwing.mjcf.chain_sweep import ChainShortcuts
+    from flapwing.mjcf.diagrams.sweep import ChainShortcuts
     from flapwing.validation.runs.cluster import dask_runner
 
     lost, calls = [], []
@@ -341,7 +342,7 @@ def _with_a_killed_worker(out, strokes, ratios, shortcuts=None):
 def test_chain_diagram_completes_when_a_worker_is_killed_mid_run(tmp_path):
     # one of two worker processes is killed (SIGKILL) while it computes a block, after the
     # first block has arrived: the scheduler runs the lost block again, each block's result
-    # is written once (mjcf.chain_sweep raises on a block returned twice or missing), and
+    # is written once (mjcf.diagrams.sweep raises on a block returned twice or missing), and
     # the diagram is the local one bit for bit
     strokes, ratios = CLUSTER_MESH
     local = compute_chain_diagram(
@@ -354,11 +355,11 @@ def test_chain_diagram_completes_when_a_worker_is_killed_mid_run(tmp_path):
 
 
 def test_skipped_points_need_every_n_unstable_and_an_unstable_limit():
-    # mjcf.resolved.skipped_points on rule values built to sit on each side of its three
+    # mjcf.linear.resolved.skipped_points on rule values built to sit on each side of its three
     # conditions. The worst limit in N is modal.extrapolation.richardson's at its least
     # accepted order 0.3: sigma_last - EXTRAPOLATION_FACTOR (1 / (2^0.3 - 1) = 4.3263) times
     # the last drop, every sigma moved by RULE_GROWTH_ERROR (0.1) against the limit
-    from flapwing.mjcf.resolved import (
+    from flapwing.mjcf.linear.resolved import (
         CERTAINLY_UNRESOLVED,
         EXTRAPOLATION_FACTOR,
         RULE_GROWTH_ERROR,
@@ -392,12 +393,12 @@ def test_skipped_points_need_every_n_unstable_and_an_unstable_limit():
 
 
 def test_staged_sweep_skips_only_points_it_can_settle(tmp_path):
-    # the staged sweep (mjcf.chain_sweep; the default) against the uniform sweep, every
+    # the staged sweep (mjcf.diagrams.sweep; the default) against the uniform sweep, every
     # strongly unstable point refined: the same verdicts, the same resolved points and
     # resolved values within 1e-4 (the refinement's own tolerance, modal.frame_stiffness).
     # The mesh reaches max|mu| > 1e10 at s = 0.1 (the basis reach is the synthetic test's:
     # at N <= 20 the basis is the whole chain)
-    from flapwing.mjcf.chain_sweep import ChainShortcuts
+    from flapwing.mjcf.diagrams.sweep import ChainShortcuts
 
     strokes, ratios = np.linspace(100.0, 180.0, 5), np.array([0.1, 0.4, 0.8, 1.2, 2.0])
     ladder = (4, 8, 16)
@@ -433,13 +434,13 @@ def test_staged_sweep_skips_only_points_it_can_settle(tmp_path):
 
 
 def test_adaptive_mesh_keeps_every_verdict_and_the_computed_values(tmp_path):
-    # The adaptive mesh (mjcf/adaptive_diagram.py) against the staged sweep of every point
+    # The adaptive mesh (mjcf/diagrams/adaptive.py) against the staged sweep of every point
     # on a 17 x 17 mesh at Theta = 120 deg crossing several tongues: the same verdict at all
     # 289 points (filled ones included), and at the computed points the staged sweep's values
     # to round-off (only the make-up of the kernels' chunks differs: measured 2e-11, the
     # bound 1e-9 leaves room for other BLAS builds). A resumed run reuses the per-N files.
-    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
-    from flapwing.mjcf.chain_sweep import ChainShortcuts
+    from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.diagrams.sweep import ChainShortcuts
 
     strokes, ratios = np.linspace(60.0, 180.0, 17), np.linspace(0.5, 2.5, 17)
     ladder = (4, 8, 16)
@@ -472,8 +473,8 @@ def test_adaptive_mesh_resumes_an_interrupted_level_bit_identically(tmp_path):
     # and the refinement at three N), the level's checkpoints and the modal oracle's file
     # keep the work: the rerun computes only the blocks not yet done, and the diagram is the
     # uninterrupted one to the bit
-    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
-    from flapwing.mjcf.chain_sweep import ChainShortcuts
+    from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.diagrams.sweep import ChainShortcuts
     from flapwing.modal.diagram import run_locally
 
     strokes, ratios = np.linspace(60.0, 180.0, 17), np.linspace(0.5, 2.5, 17)
@@ -515,11 +516,11 @@ def test_adaptive_mesh_resumes_an_interrupted_level_bit_identically(tmp_path):
 
 @pytest.mark.concurrency
 def test_adaptive_chain_diagram_survives_a_killed_worker_bit_identically(tmp_path):
-    # the adaptive mesh's levels (mjcf/adaptive_diagram.py) on the same cluster, a worker
+    # the adaptive mesh's levels (mjcf/diagrams/adaptive.py) on the same cluster, a worker
     # killed during level 0: every level's blocks still arrive once each, and the diagram
     # (filled verdicts included) is the local adaptive one bit for bit
-    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
-    from flapwing.mjcf.chain_sweep import ChainShortcuts
+    from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.diagrams.sweep import ChainShortcuts
 
     strokes, ratios = np.linspace(100.0, 180.0, 9), np.linspace(0.1, 1.4, 9)
     shortcuts = ChainShortcuts(adaptive=AdaptiveMesh(4, 1, (4, 2)))

@@ -153,7 +153,7 @@ def test_record_a_validation_case(tmp_path):
 @pytest.mark.concurrency
 def test_a_recording_says_when_the_chains_growth_is_not_resolved(tmp_path):
     # bending-lag at Phi = 120, s = 2.3 is stable: the restarted rollouts' Ritz values stall
-    # on the neutral spectrum (mjcf.subspace), and the summary line and the notes say so
+    # on the neutral spectrum (mjcf.linear.subspace), and the summary line and the notes say so
     from flapwing.validation.recording import read_text
 
     out = tmp_path / "stable.rrd"

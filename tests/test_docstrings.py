@@ -142,7 +142,7 @@ def test_public_api_is_documented(module_name):
 def test_every_package_is_walked():
     assert {
         "flapwing.modal.matrices",
-        "flapwing.mjcf.chain",
+        "flapwing.mjcf.chain.model",
         "flapwing.validation.crosscheck.cases",
         "flapwing.validation.cli.options",
         "flapwing.validation.cli.compute.floquet",

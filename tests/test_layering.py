@@ -31,11 +31,9 @@ def test_imports_point_only_downward(path):
 
 
 def test_every_folder_has_at_most_thirteen_modules():
-    # a flat folder of many modules stands in for the parts it should be split into; validation's
-    # subpackages stay under about a dozen each
-    folders = {
-        p.parent for p in structure.modules() if structure.part_of(p) not in ("modal", "mjcf")
-    }
+    # a flat folder of many modules stands in for the parts it should be split into; the
+    # subpackages of mjcf/ and validation/ stay under about a dozen each
+    folders = {p.parent for p in structure.modules() if structure.part_of(p) != "modal"}
     for folder in folders:
         assert len(list(folder.glob("*.py"))) <= 13, folder
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from flapwing.mjcf.envelope import period_envelope
+from flapwing.mjcf.amplitude.envelope import period_envelope
 from flapwing.modal.mathieu_duffing import (
     integrate_single_mode,
     mathieu_parameters,

@@ -1,8 +1,8 @@
 """MuJoCo's fluid model on a hinged flat plate and on the chain, and the supplied added mass.
 
 The plate is 20 x 50 mm, 40 mg, hinged along a long edge (MuJoCo's ellipsoid model on a
-box geom), in SI units; the chain is the Table 2 wing (mjcf.fluid, mjcf.added_mass,
-mjcf.air_stepping; docs/derivations/air_chain.md).
+box geom), in SI units; the chain is the Table 2 wing (mjcf.chain.fluid, mjcf.air.added_mass,
+mjcf.air.stepping; docs/derivations/air_chain.md).
 """
 
 import math
@@ -10,16 +10,16 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from flapwing.mjcf.added_mass import AddedMassReaction
-from flapwing.mjcf.air_stepping import AirStepper
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.fluid import (
+from flapwing.mjcf.air.added_mass import AddedMassReaction
+from flapwing.mjcf.air.stepping import AirStepper
+from flapwing.mjcf.chain.fluid import (
     MUJOCO_DEFAULT,
     ChainFluid,
     FluidCoefficients,
     plate_geoms,
     strip_added_mass,
 )
+from flapwing.mjcf.chain.model import build_chain
 from flapwing.modal.errors import ParameterError
 from flapwing.modal.wing import baseline
 

@@ -1,4 +1,4 @@
-"""The chain's continuous-time Floquet map in a fluid (mjcf.air_map) against its references.
+"""The chain's continuous-time Floquet map in a fluid (mjcf.air.continuous) against its references.
 
 Table 2 wing at rho_hat = 3.9 (a hawkmoth-sized wing in air, docs/derivations/air_chain.md) unless
 stated; the Theta = 0 point is stable in air, the feathering point strongly unstable.
@@ -11,15 +11,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-from flapwing.mjcf import air_map
-from flapwing.mjcf.added_mass import AddedMassReaction
-from flapwing.mjcf.air_stepping import air_linearized_monodromy
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.continuous import continuous_model, continuous_monodromy, state_jacobians
+from flapwing.mjcf.air import continuous as air_map
+from flapwing.mjcf.air.added_mass import AddedMassReaction
+from flapwing.mjcf.air.plate_law import plate_law
+from flapwing.mjcf.air.stepping import air_linearized_monodromy
+from flapwing.mjcf.chain.fluid import FLAT_PLATE, ChainFluid
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.chain.motion import PrescribedMotion
 from flapwing.mjcf.estimators import chain_floquet
-from flapwing.mjcf.fluid import FLAT_PLATE, ChainFluid
-from flapwing.mjcf.motion import PrescribedMotion
-from flapwing.mjcf.plate_law import plate_law
+from flapwing.mjcf.linear.continuous import continuous_model, continuous_monodromy, state_jacobians
 from flapwing.modal.blade_element import QuasiSteadyModel
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.config import load_wing
@@ -54,8 +54,8 @@ def feathering_air():
 
 def _law_force(chain, model, data):
     """The flat-plate law's generalised force through MuJoCo's own mj_applyFT: each plate's
-    load (mjcf.plate_law.PlateLaw.forces of its velocity from mj_objectVelocity) as a world
-    force and torque at its centre, independent of mjcf.plate_kinematics."""
+    load (mjcf.air.plate_law.PlateLaw.forces of its velocity from mj_objectVelocity) as a world
+    force and torque at its centre, independent of mjcf.air.plate_kinematics."""
     law = plate_law(chain)
     if law is None:
         return np.zeros(model.nv)
@@ -150,7 +150,7 @@ def _finite_difference_table(chain, drive):
     ids=["table-2", "twist-bend", "tapered"],
 )
 def test_plate_by_plate_linearisation_equals_differences_of_the_whole_chain(wing, hinge_order, law):
-    # the closed-form assembly (mjcf.plate_forces) against 8N evaluations of the whole
+    # the closed-form assembly (mjcf.air.plate_forces) against 8N evaluations of the whole
     # chain's drag and lift (MuJoCo's fluid forces, or the plate law applied through
     # mj_applyFT), at drive states with every rate and angle non-zero, in both hinge orders
     # and on a tapered wing whose EA steps sideways at every joint: both carry O(delta^2)
@@ -214,7 +214,8 @@ def test_liouville_determinant(feathering_air):
     # ~1e-9 relative (measured 6e-10). An independent 4096-node Gauss sum of the same trace
     # agrees to its quadrature error: the trace has kinks where a plate's velocity vanishes
     # and a notch of width ~t/c in the angle of attack where a plate passes edge-on (MuJoCo's
-    # thin-plate drag, docs/derivations/air_chain.md section 4); sums over 128 to 4096 nodes spread by
+    # thin-plate drag, docs/derivations/air_chain.md section 4); sums over 128 to 4096 nodes spread
+    # by
     # 5e-5 relative, so 1e-4 allowed
     chain, linearisation = feathering_air
     probe = air_map.CirculatoryProbe(chain)
@@ -299,7 +300,7 @@ def test_magnus_map_against_dop853(condition):
 @pytest.mark.parametrize("condition", [UNFEATHERED, FEATHERING], ids=["unfeathered", "feathering"])
 def test_time_stepped_map_in_air_converges_to_the_continuous_map(condition):
     # MuJoCo's forces stepped by semi-implicit Euler with the implicit added mass
-    # (mjcf.air_stepping) at h/2, h/4, h/8 (N = 3) approach the continuous map monotonically
+    # (mjcf.air.stepping) at h/2, h/4, h/8 (N = 3) approach the continuous map monotonically
     # and, in the limit, at first order in h (the fluid sees the discrete trajectory's
     # backward-difference velocity, h/2 late): error ratios 2.17, 2.07 unfeathered, 2.22, 2.10
     # feathering. Richardson at order 1 from the two finest steps meets the continuous map to

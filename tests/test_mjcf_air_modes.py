@@ -1,4 +1,4 @@
-"""Still-fluid modes of the chain (mjcf.air_modes) against strip theory and a free decay.
+"""Still-fluid modes of the chain (mjcf.air.still_modes) against strip theory and a free decay.
 
 rho_hat = 3.918: Table 2 at its physical size in air (docs/derivations/air.md section 1.2).
 """
@@ -10,17 +10,17 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-from flapwing.mjcf.air_modes import (
+from flapwing.mjcf.air.plate_law import plate_law
+from flapwing.mjcf.air.stepping import AirStepper
+from flapwing.mjcf.air.still_modes import (
     equivalent_damping,
     physical_still_modes,
     rest_matrices,
     still_modes,
     tip_amplitude,
 )
-from flapwing.mjcf.air_stepping import AirStepper
-from flapwing.mjcf.chain import build_chain, with_timestep
-from flapwing.mjcf.fluid import ChainFluid
-from flapwing.mjcf.plate_law import plate_law
+from flapwing.mjcf.chain.fluid import ChainFluid
+from flapwing.mjcf.chain.model import build_chain, with_timestep
 from flapwing.modal.blade_element import QuasiSteadyModel
 from flapwing.modal.config import load_wing_file
 from flapwing.modal.medium import AIR as AIR_MEDIUM

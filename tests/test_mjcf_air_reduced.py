@@ -1,12 +1,17 @@
-"""Diagram columns of the chain in a fluid (mjcf.air_reduced) against the unreduced map."""
+"""Diagram columns of the chain in a fluid (mjcf.air.reduced) against the unreduced map."""
 
 import numpy as np
 import pytest
-from flapwing.mjcf.air_map import CirculatoryProbe, air_monodromy, air_period_map, identify_air
-from flapwing.mjcf.air_reduced import air_chain_basis, air_column
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.continuous import DEFAULT_MAGNUS_STEPS as STEPS
-from flapwing.mjcf.fluid import ChainFluid
+from flapwing.mjcf.air.continuous import (
+    CirculatoryProbe,
+    air_monodromy,
+    air_period_map,
+    identify_air,
+)
+from flapwing.mjcf.air.reduced import air_chain_basis, air_column
+from flapwing.mjcf.chain.fluid import ChainFluid
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.linear.continuous import DEFAULT_MAGNUS_STEPS as STEPS
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.wing import baseline
 
@@ -16,7 +21,7 @@ KINEMATICS = baseline().kinematics
 
 @pytest.fixture(scope="module")
 def whole_chain_basis():
-    # at N = 6 the basis is the whole chain (mjcf.reduced.WHOLE_CHAIN_FRACTION)
+    # at N = 6 the basis is the whole chain (mjcf.linear.reduced.WHOLE_CHAIN_FRACTION)
     basis = air_chain_basis(baseline(), 6, AIR)
     assert basis.basis.shape[1] == 12
     return basis

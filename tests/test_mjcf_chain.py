@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 import scipy.linalg
-from flapwing.mjcf.calibration import block_frequencies
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.linear import rotating_frequencies
+from flapwing.mjcf.chain.calibration import block_frequencies
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.linear.rotating import rotating_frequencies
 from flapwing.modal.errors import ParameterError
 from flapwing.modal.matrices import modal_matrices
 from flapwing.modal.modes import cantilever_root
@@ -18,7 +18,8 @@ UNCOUPLED = dict(cg_offset=0.0, centroid_offset=0.0)
 
 
 def test_calibrated_nonrotating_frequencies_hit_the_targets():
-    # hub locked, from the model's own M (mj_fullM) and K: omega_w1 = s, omega_g1 = 2.84 s (omega = 1)
+    # hub locked, from the model's own M (mj_fullM) and K: omega_w1 = s, omega_g1 = 2.84 s (omega =
+    # 1)
     chain = build_chain(baseline(), 12, 0.873)
     assert block_frequencies(chain.model, chain.bending_dofs)[0] == pytest.approx(0.873, rel=1e-9)
     assert block_frequencies(chain.model, chain.torsion_dofs)[0] == pytest.approx(
@@ -54,7 +55,8 @@ def test_nonrotating_higher_frequencies_converge_at_second_order():
 def test_rotating_frequencies_converge_at_second_order_to_the_modal_model(
     feather_angle, relaxation, southwell_coefficient
 ):
-    # rotating at Omega = omega_w1: omega^2 = eig(E/E11 + Omega^2 (P - relaxation C), C) with 10 modes
+    # rotating at Omega = omega_w1: omega^2 = eig(E/E11 + Omega^2 (P - relaxation C), C) with 10
+    # modes
     # (converged to 1e-9); the one-mode Rayleigh value (Southwell, P11/C11 = 1.19334, by
     # quadrature of the textbook mode in conftest.py) bounds it above
     rate = 1.0

@@ -1,11 +1,11 @@
-"""Continuous-time linearisation of the chain (mjcf.continuous) against MuJoCo's own map."""
+"""Continuous-time linearisation of the chain (mjcf.linear.continuous) against MuJoCo's own map."""
 
 import numpy as np
 import pytest
-from flapwing.mjcf import continuous
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.motion import PrescribedMotion
-from flapwing.mjcf.stepped import linearized_monodromy
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.chain.motion import PrescribedMotion
+from flapwing.mjcf.linear import continuous
+from flapwing.mjcf.linear.stepped import linearized_monodromy
 from flapwing.modal import frame_form
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.floquet import floquet

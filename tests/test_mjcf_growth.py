@@ -4,12 +4,12 @@ import math
 
 import numpy as np
 import pytest
-from flapwing.mjcf.chain import build_chain
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.chain.motion import PrescribedMotion, state_slices
+from flapwing.mjcf.chain.rollouts import SimulationDiverged, run_rollouts
 from flapwing.mjcf.estimators import stepping_chain
-from flapwing.mjcf.motion import PrescribedMotion, state_slices
-from flapwing.mjcf.rollouts import SimulationDiverged, run_rollouts
-from flapwing.mjcf.stepped import linearized_monodromy
-from flapwing.mjcf.subspace import rollout_growth
+from flapwing.mjcf.linear.stepped import linearized_monodromy
+from flapwing.mjcf.linear.subspace import rollout_growth
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.floquet import floquet
 from flapwing.modal.wing import baseline
@@ -57,7 +57,8 @@ def test_forced_run_deflects_and_keeps_tracking():
 
 
 def test_homogenisation_stays_exact_with_joint_damping():
-    # implicit joint damping in MuJoCo's Euler step is matched by discrete inverse dynamics (invdiscrete)
+    # implicit joint damping in MuJoCo's Euler step is matched by discrete inverse dynamics
+    # (invdiscrete)
     motion = _motion(baseline(), FlightCondition(150.0, 0.85, 120.0), joint_damping_ratio=0.02)
     states = run_rollouts(motion, motion.initial_state(), periods=1, record_every=1)[0]
     qpos, _ = state_slices(motion.chain.model)
@@ -84,7 +85,7 @@ def test_both_estimators_agree(condition, unstable):
     if unstable:
         assert error < 1e-3 and fitted.resolution.resolved
     else:
-        # the residual stalls (mjcf.subspace.STALL_PERIODS): the run stops after 5 of 24
+        # the residual stalls (mjcf.linear.subspace.STALL_PERIODS): the run stops after 5 of 24
         # periods, and the value is marked, not passed off as the chain's growth
         assert sigma < 1e-5 and error > 1e-3 and fitted.extra["periods_run"] == 5
         assert fitted.resolution.reasons == ("rollout_not_converged",)
@@ -112,7 +113,7 @@ def test_strong_growth_keeps_both_time_stepped_estimators_linear():
     # default perturbations grew beyond MuJoCo's linear range (linearised 1.75e5 at delta =
     # 1e-6, rollouts 3.18e5 +- 4e-8 at 1e-7): now delta and the rollouts' amplitude scale as
     # 100 / max|mu|. Reference: central differences at delta = 1e-10, where 1e-8..1e-10 agree
-    # to 5e-5 (mjcf.stepped); the rollouts must agree with it within their own uncertainty
+    # to 5e-5 (mjcf.linear.stepped); the rollouts must agree with it within their own uncertainty
     condition = FlightCondition(150.0, 0.85, 359.0)
     chain = stepping_chain(build_chain(baseline(), 10, 0.85), condition, baseline().kinematics)
     motion = PrescribedMotion(chain, condition, baseline().kinematics)
@@ -212,13 +213,14 @@ def test_mujoco_warnings_reach_python_logging_not_a_file(tmp_path, monkeypatch, 
 
 
 def test_joint_damping_matches_its_exported_modal_matrix():
-    # the same damping model on both sides (docs/derivations/model.md, 5). Joint damping beta * k_j in the
+    # the same damping model on both sides (docs/derivations/model.md, 5). Joint damping beta * k_j
+    # in the
     # chain; on the modal
     # side the exported C-hat = beta s^2 S_omega (stiffness-proportional), 6 bending modes. Damping
     # lowers the multiplier; both sides must agree within the same 0.5 % after Richardson in N.
     from dataclasses import replace
 
-    from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+    from flapwing.mjcf.chain.damping import damping_ratio_to_beta, equivalent_modal_damping
 
     beta = damping_ratio_to_beta(0.01, CASE_POINT.cantilever_frequency_ratio)
     modal_wing = baseline(bending_modes=6, torsion_modes=0, cg_offset=0.0, centroid_offset=0.0)

@@ -1,14 +1,15 @@
 """flapwing paper-check: agreement arithmetic, spot checks, fliers, the command end to end.
 
 The synthetic verdict maps below are drawn so that every count can be done by hand; the
-real-chain numbers are in docs/derivations/where_the_paper_is_wrong.md and in the slow test at the end.
+real-chain numbers are in docs/derivations/where_the_paper_is_wrong.md and in the slow test at the
+end.
 """
 
 import json
 
 import numpy as np
 import pytest
-from flapwing.mjcf.diagram import extrapolate
+from flapwing.mjcf.diagrams.ladder import extrapolate
 from flapwing.validation.cli import main
 from flapwing.validation.paper import agreement, spot_checks
 from flapwing.validation.paper import fliers as flier_check
@@ -134,7 +135,7 @@ def test_spot_checks_judge_boundaries_of_an_adaptive_mesh_by_the_ladder_verdict(
 
 
 def test_paper_check_adaptive_option_reaches_the_chain_diagrams_and_the_report():
-    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
     from flapwing.validation.cli.check import paper_check as command
     from flapwing.validation.cli.main import build_parser
     from flapwing.validation.paper.check_report import _adaptive_note
@@ -259,7 +260,8 @@ def test_paper_check_command_end_to_end_and_resumes(tmp_path, capsys):
 def test_reduced_chain_within_the_truncation_tolerance_at_real_points():
     # The truncation target (1e-3 relative on max|mu|) at N = 20, Theta = 120 deg, against the
     # whole chain in continuous time, at points of moderate growth (max|mu| <= 100: the range
-    # in which the reduction is claimed to hold, docs/derivations/where_the_paper_is_wrong.md, section 2).
+    # in which the reduction is claimed to hold, docs/derivations/where_the_paper_is_wrong.md,
+    # section 2).
     # The reduced value is the chain diagram's own (the sweep kernel on the reduced system).
     from flapwing.mjcf.estimators import chain_floquet
     from flapwing.modal.conditions import FlightCondition

@@ -81,7 +81,8 @@ def test_recording_reads_back_with_the_simulated_tip(tmp_path, forced):
         assert tip[0] == pytest.approx(result.amplitude, rel=1e-3)
         assert np.isfinite(result.growth_per_period)
     _, flap = read_scalars(result.path, "/angles_deg/flap")
-    # Phi/2 in degrees: the drives follow phi(t) to ~1e-10 rad (docs/derivations/model.md, 5) and every
+    # Phi/2 in degrees: the drives follow phi(t) to ~1e-10 rad (docs/derivations/model.md, 5) and
+    # every
     # whole period, where phi-hat = cos 0 = 1, is a frame
     assert np.abs(flap).max() == pytest.approx(75.0, abs=1e-6)
 
@@ -112,7 +113,7 @@ def test_the_world_view_turns_the_wing_by_mujocos_feather_frame(uncoupled):
     # /world/wing carries the feather frame for the world view; it must be MuJoCo's own at the
     # logged drive angles (rotations stored in float32: 2^-24 per entry)
     import mujoco
-    from flapwing.mjcf.chain import build_chain
+    from flapwing.mjcf.chain.model import build_chain
 
     chain = build_chain(baseline(), 2, 0.85)
     data = mujoco.MjData(chain.model)
@@ -156,7 +157,8 @@ def test_the_modal_shape_at_the_tip_is_the_modal_response(coupled):
 
 
 def test_a_twist_that_does_not_move_is_not_plotted_and_the_notes_say_why(uncoupled, coupled):
-    # e = e_A = 0 at Theta = 0: bending and torsion decouple (docs/derivations/model.md, 3); the chain's
+    # e = e_A = 0 at Theta = 0: bending and torsion decouple (docs/derivations/model.md, 3); the
+    # chain's
     # twist is round-off (1e-13 rad measured)
     assert np.abs(uncoupled.tip_torsion).max() < 1e-8 * np.abs(uncoupled.tip_bending).max()
     assert not any(p.startswith("/tip/gamma_rad") for p in entity_paths(uncoupled.path))

@@ -1,7 +1,8 @@
 """Single points say what the diagrams say: refinement, the resolved flag, strict JSON.
 
 The rule (modal.resolution): max|mu| above RESOLVED_MAX_MULTIPLIER = 100 is not a number of the
-wing (it grows with the mode count and with N: docs/derivations/where_the_paper_is_wrong.md, section 2),
+wing (it grows with the mode count and with N: docs/derivations/where_the_paper_is_wrong.md, section
+2),
 and a refinement that stopped at its cap is not converged. Diagrams carry the mask
 ``resolved``, single points ``"resolved"`` and ``"unresolved_reasons"``.
 """
@@ -11,8 +12,8 @@ import json
 
 import numpy as np
 import pytest
-from flapwing.mjcf import continuous
-from flapwing.mjcf.chain import build_chain
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.linear import continuous
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.diagram import compute_diagram
 from flapwing.modal.floquet import floquet
@@ -103,7 +104,8 @@ def test_floquet_json_is_strict_where_the_determinant_overflows(capsys):
     assert record["resolved"] is False and record["unresolved_reasons"] == [GROWTH_ABOVE_LIMIT]
     assert main([*argv, "--lag-kinematics", "section"]) == 0
     assert "NOT RESOLVED: growth_above_limit" in capsys.readouterr().out
-    # an undamped resolved point: det Q = 1 (docs/derivations/model.md) to round-off, both representations
+    # an undamped resolved point: det Q = 1 (docs/derivations/model.md) to round-off, both
+    # representations
     assert main(["floquet", "--phi", "150", "--ratio", "0.85", "--json"]) == 0
     record = json.loads(capsys.readouterr().out)
     assert record["determinant"] == pytest.approx(1.0, abs=1e-10) and record["resolved"] is True

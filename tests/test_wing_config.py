@@ -141,7 +141,7 @@ def test_exported_joint_damping_of_twelve_bending_modes_is_accepted():
     # which an earlier entry bound of 1e3 refused with exit 2 in the full validation
     from dataclasses import replace
 
-    from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+    from flapwing.mjcf.chain.damping import damping_ratio_to_beta, equivalent_modal_damping
 
     wing = baseline(bending_modes=12, torsion_modes=0)
     damping = equivalent_modal_damping(wing, 0.873, damping_ratio_to_beta(0.02, 0.873))

@@ -1,4 +1,5 @@
-"""The package structure, drawn from the imports (a Sphinx directive, and the layering test's rules).
+"""The package structure, drawn from the imports (a Sphinx directive, and the layering test's
+rules).
 
 Each part of flapwing (``modal``, ``mjcf`` and the subpackages of ``validation``) sits in a
 layer and may import only parts in the layers below it. :func:`import_graph` reads every
@@ -18,6 +19,10 @@ ROOT = Path(__file__).resolve().parents[2]
 # bottom to top; a part may import parts of lower layers only
 LAYERS = (
     ("modal",),
+    ("mjcf.chain",),
+    ("mjcf.linear",),
+    ("mjcf.air", "mjcf.amplitude"),
+    ("mjcf.diagrams",),
     ("mjcf",),
     ("runs", "recording", "plotting", "text"),
     ("crosscheck", "benchmark"),
@@ -29,11 +34,12 @@ FOLDERS = ("modal", "mjcf", "validation")
 
 
 def part_of(path: Path) -> str:
-    """``modal``, ``mjcf``, a validation subpackage, ``plotting``, ``text``, or ``validation``
-    (its index)."""
+    """``modal``, a subpackage of ``mjcf`` (``mjcf.chain``, ...) or ``mjcf`` (its index and
+    top-level modules), a validation subpackage, ``plotting``, ``text``, or ``validation`` (its
+    index)."""
     parts = path.relative_to(ROOT).parts
     if parts[0] != "validation":
-        return parts[0]
+        return f"{parts[0]}.{parts[1]}" if len(parts) > 2 else parts[0]
     if len(parts) == 2:
         return "validation" if parts[1] == "__init__.py" else Path(parts[1]).stem
     return parts[1]
@@ -54,7 +60,8 @@ def imported_parts(path: Path) -> set[str]:
         elif (node.module or "").startswith("flapwing."):
             names = node.module.split(".")[1:]
             if names[0] != "validation":
-                found.add(names[0])
+                subpackage = ROOT.joinpath(*names[:2])
+                found.add(".".join(names[:2]) if subpackage.is_dir() else names[0])
             elif len(names) > 1:
                 found.add(names[1])
             else:
@@ -86,7 +93,7 @@ def diagram_svg() -> str:
     from matplotlib.patches import FancyArrowPatch
 
     graph = import_graph()
-    figure, axes = plt.subplots(figsize=(7.5, 5.2))
+    figure, axes = plt.subplots(figsize=(7.5, 0.75 * len(LAYERS) + 0.7))
     axes.set_axis_off()
     centre = {}
     for level, parts in enumerate(LAYERS):

@@ -51,11 +51,11 @@ def run_mujoco_benchmark(
         The report (also written to ``out``).
     """
     import mujoco
-    from flapwing.mjcf.chain import build_chain
-    from flapwing.mjcf.continuous import continuous_monodromy
-    from flapwing.mjcf.motion import PrescribedMotion
-    from flapwing.mjcf.rollouts import run_rollouts
-    from flapwing.mjcf.stepped import linearized_monodromy
+    from flapwing.mjcf.chain.model import build_chain
+    from flapwing.mjcf.chain.motion import PrescribedMotion
+    from flapwing.mjcf.chain.rollouts import run_rollouts
+    from flapwing.mjcf.linear.continuous import continuous_monodromy
+    from flapwing.mjcf.linear.stepped import linearized_monodromy
 
     condition = FlightCondition(*REFERENCE_POINT)
     wing = baseline(cg_offset=0.0, centroid_offset=0.0)

@@ -15,8 +15,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
-from flapwing.mjcf.diagram import SEGMENT_LADDER
+from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
+from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER
 from flapwing.modal.diagram import StabilityDiagram, near_boundary, paper_axes
 from flapwing.modal.errors import ParameterError
 from flapwing.modal.provenance import markdown_footer, provenance

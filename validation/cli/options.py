@@ -299,7 +299,10 @@ def add_wing(parser, modal: bool = True) -> None:
 
 
 def add_joint_damping(parser) -> None:
-    """--joint-damping ZETA_W1: the chain's stiffness-proportional damping (mjcf/damping.py)."""
+    """--joint-damping ZETA_W1: the chain's stiffness-proportional damping.
+
+    mjcf/chain/damping.py converts it.
+    """
     parser.add_argument(
         "--joint-damping",
         type=quantity(qty.JOINT_DAMPING),
@@ -377,7 +380,7 @@ def chain_fluid_from_args(args):
     The density ratio rho_hat = rho R^2/m_0 comes from the wing's physical size (Table 2's
     without --wing); vacuum gives None and no record, so the output is the vacuum one.
     """
-    from flapwing.mjcf.fluid import ChainFluid
+    from flapwing.mjcf.chain.fluid import ChainFluid
 
     medium, physical = medium_from_args(args)
     if medium.is_vacuum:
@@ -422,7 +425,7 @@ def add_out(parser, default: str, what: str) -> None:
 
 
 def add_adaptive(parser, what: str) -> None:
-    """--adaptive STRIDE: the chain diagrams on an adaptive mesh (mjcf/adaptive_mesh.py).
+    """--adaptive STRIDE: the chain diagrams on an adaptive mesh (mjcf/diagrams/adaptive_mesh.py).
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Term-by-term attribution of chain-modal differences (docs/derivations/lag_kinematics.md).
 
 Both models are put in the same frame-rate form (modal.frame_form): the chain's matrices
-are identified from MuJoCo (mjcf.continuous), Eq. (36)'s are mapped onto the same terms.
+are identified from MuJoCo (mjcf.linear.continuous), Eq. (36)'s are mapped onto the same terms.
 Each row of the attribution switches one inertial term off on *both* sides and integrates
 both with the same Magnus method; the chain is run at several N (continuous time, so
 there is no time-step error) and extrapolated with its observed order. A term whose
@@ -16,9 +16,9 @@ import time
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from flapwing.mjcf.chain import BEND_TWIST, build_chain
-from flapwing.mjcf.continuous import identify
-from flapwing.mjcf.diagram import SEGMENT_LADDER
+from flapwing.mjcf.chain.model import BEND_TWIST, build_chain
+from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER
+from flapwing.mjcf.linear.continuous import identify
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.extrapolation import observed_order, richardson
 from flapwing.modal.frame_form import (

@@ -1,13 +1,13 @@
 """Lateral buckling records shared by ``flapwing buckling`` and the ``lateral-buckling`` case.
 
-The modal coefficient comes from modal.buckling, the chain's per N from mjcf.buckling; the
+The modal coefficient comes from modal.buckling, the chain's per N from mjcf.linear.buckling; the
 chain's values are extrapolated in N here (docs/derivations/buckling.md).
 """
 
 from __future__ import annotations
 
-from flapwing.mjcf.buckling import chain_critical_load
-from flapwing.mjcf.chain import BEND_TWIST
+from flapwing.mjcf.chain.model import BEND_TWIST
+from flapwing.mjcf.linear.buckling import chain_critical_load
 from flapwing.modal.extrapolation import Extrapolation, richardson
 
 # The chain's measured order in N (bend-twist 1.03, twist-bend 0.96 on N = 20/40/80,

@@ -20,7 +20,7 @@ import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from flapwing.mjcf.chain import BEND_TWIST, HINGE_ORDERS
+from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
 from flapwing.modal import quantities as qty
 from flapwing.modal.conditions import REFERENCE_POINT
 from flapwing.modal.config import wing_from_mapping
@@ -28,7 +28,8 @@ from flapwing.modal.errors import ParameterError
 from flapwing.modal.wing import WingDefinition, baseline
 
 # (150, 1.3): the paper's model (as printed) is stable there, the chain and the section-rigid
-# beam have max|mu| = 5.0 (docs/derivations/lag_kinematics.md). (120, 0.8) is left out: both sides are
+# beam have max|mu| = 5.0 (docs/derivations/lag_kinematics.md). (120, 0.8) is left out: both sides
+# are
 # still moving at N = 80 and 20 + 16 modes (chain order 0.73), so no tolerance could be honest.
 FEATHERING_POINTS = ((150.0, 0.85), (150.0, 1.3))
 # The coupled chains converge at first order in N (second-order kinematics of the hinges),
@@ -84,7 +85,7 @@ class ValidationCase:
     feather_stroke_deg : float
         Theta, in degrees, at every point of the case.
     zeta : float
-        zeta_w1 of stiffness-proportional joint damping on both sides (mjcf.damping).
+        zeta_w1 of stiffness-proportional joint damping on both sides (mjcf.chain.damping).
     points : tuple of (float, float)
         (Phi in degrees, s) of each compared point.
     grid : tuple or None

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from flapwing.mjcf.chain import BEND_TWIST
-from flapwing.mjcf.diagram import SEGMENT_LADDER
+from flapwing.mjcf.chain.model import BEND_TWIST
+from flapwing.mjcf.chain.timestep import DEFAULT_H_OMEGA_MAX
+from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER
 from flapwing.mjcf.estimators import chain_floquet, estimator_rules
-from flapwing.mjcf.timestep import DEFAULT_H_OMEGA_MAX
 from flapwing.modal.conditions import FlightCondition
 from flapwing.validation.crosscheck.buckling import chain_coefficient
 from flapwing.validation.crosscheck.cases import BucklingCase, ValidationCase
@@ -104,7 +104,7 @@ def rollout_fit(
     -------
     dict
         ``growth_per_period`` (ln max|mu| per flap period), ``uncertainty`` and
-        ``periods_run`` (mjcf.subspace.rollout_growth).
+        ``periods_run`` (mjcf.linear.subspace.rollout_growth).
     """
     condition = FlightCondition(flap_stroke_deg, ratio, feather_stroke_deg)
     fit = chain_floquet(wing, condition, segments, "rollout", joint_damping=zeta)

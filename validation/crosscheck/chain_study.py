@@ -1,13 +1,13 @@
 """Convergence of the MuJoCo chain in N (segments) and hinge order, against the modal model.
 
-The chain values are continuous-time linearised monodromies (mjcf.continuous), so the
+The chain values are continuous-time linearised monodromies (mjcf.linear.continuous), so the
 table shows the discretisation in N alone, with no time-step error mixed in.
 """
 
 from __future__ import annotations
 
-from flapwing.mjcf.chain import BEND_TWIST, HINGE_ORDERS, build_chain
-from flapwing.mjcf.continuous import continuous_monodromy
+from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS, build_chain
+from flapwing.mjcf.linear.continuous import continuous_monodromy
 from flapwing.modal.conditions import REFERENCE_POINT, FlightCondition
 from flapwing.modal.extrapolation import observed_order, richardson
 from flapwing.modal.floquet import floquet

@@ -211,7 +211,7 @@ def markdown(summary: ValidationReport) -> str:
         links.
     """
     floquet = (
-        f"Chain: continuous-time linearised monodromy (mjcf.continuous), N = "
+        f"Chain: continuous-time linearised monodromy (mjcf.linear.continuous), N = "
         f"{summary.segments}, extrapolated with the observed order (the case's measured order "
         "where the values are not yet asymptotic); MuJoCo's time-stepped map at the first N "
         "for three time steps. "
@@ -219,7 +219,7 @@ def markdown(summary: ValidationReport) -> str:
     static = (
         f"Lateral buckling: the chain (drives locked) at N = {summary.segments}, its load "
         "stiffness by central differences of the dead load's generalised force "
-        "(mjcf/buckling.py), extrapolated once with the observed order. "
+        "(mjcf/linear/buckling.py), extrapolated once with the observed order. "
     )
     lines = [
         "# flapwing validation: modal Floquet vs MuJoCo chain",

@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+from flapwing.mjcf.chain.damping import damping_ratio_to_beta, equivalent_modal_damping
 from flapwing.modal.buckling import (
     LOAD_UNITS,
     coefficient_by_modes,
@@ -404,7 +404,7 @@ def with_case_damping(wing, case: ValidationCase, ratio: float):
     -------
     WingDefinition
         ``wing`` itself when the case is undamped, else with the ``MatrixDamping``
-        equivalent of the joint damping (mjcf.damping.equivalent_modal_damping).
+        equivalent of the joint damping (mjcf.chain.damping.equivalent_modal_damping).
     """
     if not case.zeta:
         return wing

@@ -9,8 +9,8 @@ Per feathering stroke Theta, on one (Phi, s) mesh (modal.diagram.paper_axes):
   lag kinematics (``paper``) and with section-rigid lag kinematics (``section``,
   docs/derivations/lag_kinematics.md), each also at more modes to measure their convergence; and the
   paper's own wing with section-rigid kinematics (``section-printed``);
-* the chain (mjcf/diagram.py), N = 20/40/80 extrapolated per point, at every point or
-  (``adaptive``) on an adaptive mesh (mjcf/adaptive_diagram.py).
+* the chain (mjcf/diagrams/ladder.py), N = 20/40/80 extrapolated per point, at every point or
+  (``adaptive``) on an adaptive mesh (mjcf/diagrams/adaptive.py).
 
 Every diagram is a file in OUT/theta<T>/ (a modal.diagram file, or a chain diagram folder),
 reused when its inputs match and resumed from its checkpoint otherwise. The verdicts are
@@ -27,9 +27,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
-from flapwing.mjcf.chain_sweep import ChainShortcuts
-from flapwing.mjcf.diagram import SEGMENT_LADDER, compute_chain_diagram
+from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
+from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER, compute_chain_diagram
+from flapwing.mjcf.diagrams.sweep import ChainShortcuts
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram, paper_axes, run_locally
 from flapwing.modal.results import to_json
 from flapwing.modal.wing import WingDefinition, baseline
@@ -77,7 +77,7 @@ class PaperCheckSettings:
     hawkmoth : Path or None
         The hawkmoth wing file (None: not judged).
     adaptive : AdaptiveMesh or None
-        The chain diagrams of the paper's mesh on an adaptive mesh (mjcf/adaptive_mesh.py;
+        The chain diagrams of the paper's mesh on an adaptive mesh (mjcf/diagrams/adaptive_mesh.py;
         the spot checks then sample computed points only); None: every point.
     """
 
@@ -286,7 +286,7 @@ def chain_diagram(
     prefix : str, optional
         Put before each stage message.
     adaptive : AdaptiveMesh, optional
-        Compute only near the boundaries (mjcf/adaptive_diagram.py); default every point.
+        Compute only near the boundaries (mjcf/diagrams/adaptive.py); default every point.
 
     Returns
     -------

@@ -12,7 +12,7 @@ zeta = 0.02) is judged on Manduca sexta's box (Phi 115-120 deg, s 1.15-1.55) on 
 small mesh: as the file gives it (4 + 2 modes, the paper's lag kinematics, damped); like
 with like (k_A = 0, e_A = e) with section-rigid lag kinematics at converged modes, undamped
 and damped; and the chain, undamped, because the chain has joint damping only and refuses
-a wing whose definition carries the paper's 2 zeta I (mjcf/damping.py).
+a wing whose definition carries the paper's 2 zeta I (mjcf/chain/damping.py).
 """
 
 from __future__ import annotations

@@ -1,23 +1,24 @@
 """Spot checks of the reduced chain diagrams against the whole chain, as resumable work items.
 
-A chain diagram (mjcf/diagram.py) holds at each mesh point the max|mu| of the
-chain reduced onto its lowest modes and static corrections (mjcf/reduced.py), integrated
+A chain diagram (mjcf/diagrams/ladder.py) holds at each mesh point the max|mu| of the
+chain reduced onto its lowest modes and static corrections (mjcf/linear/reduced.py), integrated
 by the fast sweep kernel. Here, on a random sample of the mesh (s > 0: a chain needs
 stiffness; on an adaptive mesh, of its computed points), the same chain is run unreduced:
 
-* the continuous-time map of the whole chain: mjcf.continuous.identify and
+* the continuous-time map of the whole chain: mjcf.linear.continuous.identify and
   modal.frame_form.magnus_monodromy, the ``continuous`` estimator's map, with its Magnus
   steps doubled from 128 until the order-4 Richardson estimate |mu_h - mu_2h| / 15 is below
   MAGNUS_TOLERANCE relative (at most MAX_MAGNUS_STEPS); the reduced system is integrated
   with the same steps, so their difference is the truncation alone;
 * MuJoCo's time-stepped map at the three steps of chain_points.STEP_LADDER (extrapolated
-  in h; first order under feathering, docs/derivations/lag_kinematics.md) and the restarted rollouts,
+  in h; first order under feathering, docs/derivations/lag_kinematics.md) and the restarted
+  rollouts,
   at a few points of the first N.
 
-In a fluid (mjcf.air_diagram) the whole chain is its continuous-time map in the fluid
-(mjcf.air_map: structure and added mass identified, drag and lift tabulated at the Magnus
+In a fluid (mjcf.diagrams.air) the whole chain is its continuous-time map in the fluid
+(mjcf.air.continuous: structure and added mass identified, drag and lift tabulated at the Magnus
 nodes), the Magnus steps doubled to the same tolerance, and the reduced one its diagram column
-(mjcf.air_reduced) at those steps; MuJoCo's time-stepped map and the rollouts are not run.
+(mjcf.air.reduced) at those steps; MuJoCo's time-stepped map and the rollouts are not run.
 
 The first N checks the first ``count`` points of one seeded permutation of the mesh; the
 larger N (whose whole chains cost 10x and 70x more) check subsets of it chosen to be
@@ -37,14 +38,14 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from flapwing.mjcf.air_map import CirculatoryProbe, air_period_map, identify_air
-from flapwing.mjcf.air_reduced import air_chain_basis, air_column
-from flapwing.mjcf.chain import BEND_TWIST, build_chain
-from flapwing.mjcf.continuous import identify, refined_magnus
-from flapwing.mjcf.diagram import resolved_points
+from flapwing.mjcf.air.continuous import CirculatoryProbe, air_period_map, identify_air
+from flapwing.mjcf.air.reduced import air_chain_basis, air_column
+from flapwing.mjcf.chain.fluid import ChainFluid
+from flapwing.mjcf.chain.model import BEND_TWIST, build_chain
+from flapwing.mjcf.diagrams.ladder import resolved_points
 from flapwing.mjcf.estimators import estimator_rules
-from flapwing.mjcf.fluid import ChainFluid
-from flapwing.mjcf.reduced import (
+from flapwing.mjcf.linear.continuous import identify, refined_magnus
+from flapwing.mjcf.linear.reduced import (
     RETAINED_MODES,
     RITZ_TOLERANCE,
     WHOLE_CHAIN_FRACTION,
@@ -182,7 +183,7 @@ def _unreduced_point_in_fluid(wing, flap_stroke_deg, ratio, feather_stroke_deg, 
 
 @lru_cache(maxsize=4)
 def _air_basis(wing: WingDefinition, segments: int, fluid: ChainFluid):
-    """The diagram's basis in a fluid (mjcf.air_reduced), once per process and N."""
+    """The diagram's basis in a fluid (mjcf.air.reduced), once per process and N."""
     return air_chain_basis(wing, segments, fluid)
 
 
@@ -227,7 +228,7 @@ def sample_points(
         fewer are there.
     seed : int
     computed : ndarray of bool, optional
-        The points that have values (an adaptive chain mesh, mjcf/adaptive_diagram.py): the
+        The points that have values (an adaptive chain mesh, mjcf/diagrams/adaptive.py): the
         others are passed over, keeping the permutation's order; default every point.
 
     Returns
@@ -596,7 +597,7 @@ def summarise(rows: list) -> dict:
         TRUNCATION_TOLERANCE), ``verdicts_agree``, ``near_boundary``,
         ``near_boundary_agree``, ``unconverged_magnus``, and the same errors restricted to
         the points the chain diagram marks resolved (``resolved``;
-        mjcf.diagram.resolved_points), where max|mu| is a converged number and
+        mjcf.diagrams.ladder.resolved_points), where max|mu| is a converged number and
         its relative error a meaningful measure; ``{"points": 0}`` for an empty list.
     """
     if not rows:

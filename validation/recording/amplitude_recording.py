@@ -1,6 +1,6 @@
 """A Rerun recording of a finite-amplitude run: the nonlinear chain, with its amplitude envelope.
 
-The run (mjcf.amplitude) is made on a chain whose step holds whole frames and whole envelope
+The run (mjcf.amplitude.point) is made on a chain whose step holds whole frames and whole envelope
 samples per period; the recorded start is then rolled out again from the same state, so the
 frames are the run's own trajectory (rollouts are deterministic), up to the period in which
 it breaks. The scene is the recording package's (scene, layout, writer), with no modal model
@@ -14,20 +14,20 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from flapwing.mjcf.amplitude import (
+from flapwing.mjcf.amplitude.floquet_start import critical_start
+from flapwing.mjcf.amplitude.point import (
     SAMPLES_PER_PERIOD,
     AmplitudeResult,
     AmplitudeSettings,
     amplitude_from,
     base_chain,
 )
-from flapwing.mjcf.chain import with_timestep
-from flapwing.mjcf.continuous import identify
-from flapwing.mjcf.deflection import measure
-from flapwing.mjcf.floquet_start import critical_start
-from flapwing.mjcf.motion import PrescribedMotion, state_slices
-from flapwing.mjcf.rollouts import run_rollouts
-from flapwing.mjcf.timestep import stepping_timestep
+from flapwing.mjcf.chain.deflection import measure
+from flapwing.mjcf.chain.model import with_timestep
+from flapwing.mjcf.chain.motion import PrescribedMotion, state_slices
+from flapwing.mjcf.chain.rollouts import run_rollouts
+from flapwing.mjcf.chain.timestep import stepping_timestep
+from flapwing.mjcf.linear.continuous import identify
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.errors import SimulationDiverged
 from flapwing.modal.wing import WingDefinition

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from flapwing.mjcf.chain import ChainModel, with_timestep
-from flapwing.mjcf.motion import PrescribedMotion, state_slices
-from flapwing.mjcf.rollouts import run_rollouts
-from flapwing.mjcf.subspace import first_bending_shape
+from flapwing.mjcf.chain.model import ChainModel, with_timestep
+from flapwing.mjcf.chain.motion import PrescribedMotion, state_slices
+from flapwing.mjcf.chain.rollouts import run_rollouts
+from flapwing.mjcf.linear.subspace import first_bending_shape
 
 from .sections import sections_from_axis
 
@@ -48,7 +48,7 @@ class ChainFrames:
 def frame_aligned(chain: ChainModel, frames_per_period: int) -> ChainModel:
     """The chain with its step shortened so that a period holds whole frames of whole steps.
 
-    The step picked for the flight condition (mjcf.timestep) is a stability and accuracy
+    The step picked for the flight condition (mjcf.chain.timestep) is a stability and accuracy
     bound; a shorter step keeps both, and recorded frames then fall exactly on k/F periods.
 
     Parameters

@@ -13,11 +13,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.damping import damping_ratio_to_beta
+from flapwing.mjcf.chain.damping import damping_ratio_to_beta
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.chain.motion import PrescribedMotion
 from flapwing.mjcf.estimators import stepping_chain
-from flapwing.mjcf.motion import PrescribedMotion
-from flapwing.mjcf.subspace import rollout_growth
+from flapwing.mjcf.linear.subspace import rollout_growth
 from flapwing.modal.conditions import FlightCondition, require_condition
 from flapwing.modal.errors import ParameterError
 from flapwing.modal.resolution import Resolution

@@ -2,7 +2,7 @@
 
 Each block of up to POINTS_PER_ITEM points of a row of fixed s is one work item of a resumable
 sweep (validation/runs/sweep.py: local processes or Dask, DIR/points.jsonl), computed by
-mjcf.amplitude_map.amplitude_row; :func:`compute_map` assembles the blocks into the rows of an
+mjcf.amplitude.row.amplitude_row; :func:`compute_map` assembles the blocks into the rows of an
 :class:`AmplitudeMap`. The map is summarised
 per connected unstable region: how many of its points are harmless (saturating below 1 % of
 span) and how many break the wing (:func:`regions`, :func:`write_map`); it is drawn beside
@@ -17,8 +17,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from flapwing.mjcf.amplitude import AmplitudeSettings
-from flapwing.mjcf.amplitude_map import amplitude_row
+from flapwing.mjcf.amplitude.point import AmplitudeSettings
+from flapwing.mjcf.amplitude.row import amplitude_row
 from flapwing.modal import quantities as qty
 from flapwing.modal.conditions import INSTABILITY_EPSILON
 from flapwing.modal.provenance import markdown_footer, provenance
@@ -66,7 +66,7 @@ class AmplitudeMap:
     wing : dict
         ``WingDefinition.describe()``.
     records : list of list of dict
-        Per row, per column, mjcf.amplitude_map.point_record.
+        Per row, per column, mjcf.amplitude.row.point_record.
     """
 
     strokes: np.ndarray
@@ -83,7 +83,7 @@ class AmplitudeMap:
         Parameters
         ----------
         name : str
-            A key of the point records (mjcf.amplitude_map.point_record).
+            A key of the point records (mjcf.amplitude.row.point_record).
         default : float, optional
             Where the entry is missing or None (default NaN).
 
@@ -150,7 +150,8 @@ def work_items(wing, theta, strokes, ratios, segments, settings) -> list[WorkIte
     A row is split because its cost is uneven: a point that saturates late runs all P periods
     (27 s of CPU at N = 20, P = 200, both starts) and one that breaks at once a few, so whole
     rows left one worker running alone at the end of a map. Each block identifies the row's
-    chain again (mjcf.amplitude_map.amplitude_row; 0.06 s of CPU at N = 20); the points' values do not
+    chain again (mjcf.amplitude.row.amplitude_row; 0.06 s of CPU at N = 20); the points' values do
+    not
     depend on the blocks.
 
     Parameters

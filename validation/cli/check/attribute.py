@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from flapwing.mjcf.chain import BEND_TWIST, HINGE_ORDERS
-from flapwing.mjcf.diagram import LADDER_TEXT
+from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
+from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
 from flapwing.modal import quantities as qty
 from flapwing.validation.cli import options, outputs
 

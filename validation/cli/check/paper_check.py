@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flapwing.mjcf.diagram import LADDER_TEXT
+from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
 from flapwing.modal import quantities as qty
 from flapwing.modal.errors import ParameterError
 from flapwing.validation.cli import options, outputs
@@ -158,7 +158,7 @@ def spot_counts(text: str, segments: tuple, points: int) -> tuple[int, ...]:
 
 
 def _settings(args):
-    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
     from flapwing.modal.config import load_wing
     from flapwing.validation.paper.check import PaperCheckSettings
     from flapwing.validation.paper.spot_checks import SpotPlan

@@ -145,7 +145,7 @@ def _add_map_arguments(parser) -> None:
 
 
 def _settings(args):
-    from flapwing.mjcf.amplitude import AmplitudeSettings
+    from flapwing.mjcf.amplitude.point import AmplitudeSettings
 
     signs = {"both": (1, -1), "+": (1,), "-": (-1,)}[args.sign]
     return AmplitudeSettings(
@@ -192,8 +192,8 @@ def run(args) -> int:
 
 
 def _run_point(args) -> int:
-    from flapwing.mjcf.amplitude import finite_amplitude
-    from flapwing.mjcf.damping import require_undamped
+    from flapwing.mjcf.amplitude.point import finite_amplitude
+    from flapwing.mjcf.chain.damping import require_undamped
     from flapwing.modal.conditions import FlightCondition
     from flapwing.modal.provenance import provenance
     from flapwing.modal.results import write_json_atomic
@@ -276,7 +276,7 @@ def _diverged_line(result) -> str:
 
 
 def _run_map(args) -> int:
-    from flapwing.mjcf.damping import require_undamped
+    from flapwing.mjcf.chain.damping import require_undamped
     from flapwing.validation.plotting import plot_amplitude_map
     from flapwing.validation.runs.amplitude_map import compute_map, map_axes, write_map
     from flapwing.validation.runs.sweep import check_scheduler

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from flapwing.mjcf.chain import BEND_TWIST, HINGE_ORDERS
-from flapwing.mjcf.diagram import LADDER_TEXT
+from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
+from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
 from flapwing.modal.errors import ParameterError
 from flapwing.validation.cli import options
 
@@ -41,7 +41,7 @@ def add_arguments(parser) -> None:
         choices=("modal", "chain"),
         default="modal",
         help="modal: the assumed-modes beam (modal/buckling.py); chain: the MuJoCo chain "
-        "(mjcf/buckling.py)",
+        "(mjcf/linear/buckling.py)",
     )
     options.add_wing(parser, modal=False)
     parser.add_argument(
@@ -127,7 +127,7 @@ def _modal(args) -> int:
 
 
 def _chain(args) -> int:
-    from flapwing.mjcf.buckling import CALIBRATION_RATIO, chain_critical_load
+    from flapwing.mjcf.linear.buckling import CALIBRATION_RATIO, chain_critical_load
     from flapwing.modal.buckling import LOAD_NAMES, LOAD_UNITS, textbook_value
     from flapwing.modal.extrapolation import Extrapolation
     from flapwing.validation.crosscheck.buckling import extrapolate, textbook_difference

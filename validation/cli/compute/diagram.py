@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from flapwing.mjcf.chain import BEND_TWIST, HINGE_ORDERS
-from flapwing.mjcf.diagram import LADDER_TEXT
+from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
+from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
 from flapwing.modal import quantities as qty
 from flapwing.modal.errors import ParameterError
 from flapwing.validation.cli import options, outputs
@@ -135,7 +135,7 @@ def run(args) -> int:
         else None
     )
     if segments:
-        from flapwing.mjcf.damping import UNDAMPED_ONLY, require_undamped
+        from flapwing.mjcf.chain.damping import UNDAMPED_ONLY, require_undamped
 
         require_undamped(wing, UNDAMPED_ONLY)
     runner = _runner(args)
@@ -245,7 +245,7 @@ def _chain_diagram(wing, fluid, args, segments, out, strokes, ratios):
 
     hinge_order = args.hinge_order or BEND_TWIST
     if fluid is None:
-        from flapwing.mjcf.diagram import compute_chain_diagram
+        from flapwing.mjcf.diagrams.ladder import compute_chain_diagram
 
         return partial(
             compute_chain_diagram,
@@ -258,7 +258,7 @@ def _chain_diagram(wing, fluid, args, segments, out, strokes, ratios):
             hinge_order=hinge_order,
             shortcuts=_shortcuts(args),
         )
-    from flapwing.mjcf.air_diagram import compute_air_chain_diagram
+    from flapwing.mjcf.diagrams.air import compute_air_chain_diagram
 
     return partial(
         compute_air_chain_diagram,
@@ -274,9 +274,9 @@ def _chain_diagram(wing, fluid, args, segments, out, strokes, ratios):
 
 
 def _shortcuts(args):
-    """The staged sweep's shortcuts of --full and --adaptive (mjcf/chain_sweep.py)."""
-    from flapwing.mjcf.adaptive_mesh import AdaptiveMesh
-    from flapwing.mjcf.chain_sweep import ChainShortcuts
+    """The staged sweep's shortcuts of --full and --adaptive (mjcf/diagrams/sweep.py)."""
+    from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
+    from flapwing.mjcf.diagrams.sweep import ChainShortcuts
 
     if args.full:
         return ChainShortcuts.none()

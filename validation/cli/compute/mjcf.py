@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from flapwing.mjcf.chain import BEND_TWIST, HINGE_ORDERS
+from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
 from flapwing.modal import quantities as qty
 from flapwing.validation.cli import options, outputs
 
@@ -64,8 +64,8 @@ def add_chain(parser, default_segments: int = 20) -> None:
 
 
 def run(args) -> int:
-    from flapwing.mjcf.chain import build_chain
-    from flapwing.mjcf.damping import damping_ratio_to_beta, require_undamped
+    from flapwing.mjcf.chain.damping import damping_ratio_to_beta, require_undamped
+    from flapwing.mjcf.chain.model import build_chain
     from flapwing.modal.provenance import provenance
     from flapwing.modal.results import write_json_atomic, write_text_atomic
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flapwing.mjcf.chain import BEND_TWIST
+from flapwing.mjcf.chain.model import BEND_TWIST
 from flapwing.modal import quantities as qty
 from flapwing.validation.cli import options
 from flapwing.validation.cli.compute import mjcf
@@ -111,8 +111,8 @@ def _modes(args, physical, medium):
                 option, args.segments or args.hinge_order, "applies to --model chain only"
             )
         return still_air_modes(physical, medium)
-    from flapwing.mjcf.air_modes import physical_still_modes
-    from flapwing.mjcf.damping import require_undamped
+    from flapwing.mjcf.air.still_modes import physical_still_modes
+    from flapwing.mjcf.chain.damping import require_undamped
 
     require_undamped(
         physical.wing(),

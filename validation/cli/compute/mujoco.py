@@ -57,7 +57,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from flapwing.mjcf.damping import damping_ratio_to_beta, equivalent_modal_damping
+    from flapwing.mjcf.chain.damping import damping_ratio_to_beta, equivalent_modal_damping
     from flapwing.mjcf.estimators import chain_floquet
     from flapwing.modal.conditions import FlightCondition
 

@@ -35,7 +35,7 @@ STRIP_TOLERANCE = 0.03
 # Manduca), 0.1 rad of twist; quadratic drag makes zeta_eq proportional to them
 BENDING_AMPLITUDE, TORSION_AMPLITUDE = 0.05, 0.1
 # the mean lift of the rigid stroke, chain against the blade-element model: both use
-# Dickinson's C_L (the chain's Kutta lift is fitted to its peak, mjcf.fluid) and the same
+# Dickinson's C_L (the chain's Kutta lift is fitted to its peak, mjcf.chain.fluid) and the same
 # added mass; what is left is the velocity's reference point (measured 0.7 %)
 MEAN_LIFT_TOLERANCE = 0.02
 # MuJoCo's thin-plate drag is (pi/2) C_blunt at every incidence: its ratio to the fits'

@@ -8,11 +8,11 @@ picks up a stale value. Values are JSON (lists for the histories).
 
 from __future__ import annotations
 
-from flapwing.mjcf.air_modes import equivalent_damping, still_modes
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.fluid import FLAT_PLATE, ChainFluid
+from flapwing.mjcf.air.rigid_forces import chain_wing_forces
+from flapwing.mjcf.air.still_modes import equivalent_damping, still_modes
+from flapwing.mjcf.chain.fluid import FLAT_PLATE, ChainFluid
+from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.forced_rollouts import forced_orbit
-from flapwing.mjcf.rigid_forces import chain_wing_forces
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.medium import NAMED_MEDIA
 from flapwing.validation.runs.sweep import WorkItem, key_digest
@@ -51,7 +51,7 @@ def chain_still_modes(physical, medium: str, segments: int, amplitudes: dict) ->
         A name of modal.medium.NAMED_MEDIA.
     segments : int
     amplitudes : dict of str to float
-        Tip amplitude per family for the harmonic-balance damping (mjcf.air_modes).
+        Tip amplitude per family for the harmonic-balance damping (mjcf.air.still_modes).
 
     Returns
     -------
@@ -75,7 +75,7 @@ def chain_still_modes(physical, medium: str, segments: int, amplitudes: dict) ->
 
 
 def chain_forces(physical, medium: str, terms: str, samples: int) -> dict:
-    """The rigid chain's lift and drag over the wing's stroke, in N (mjcf.rigid_forces).
+    """The rigid chain's lift and drag over the wing's stroke, in N (mjcf.air.rigid_forces).
 
     Parameters
     ----------

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from flapwing.mjcf.fluid import DRAG_AT_NORMAL_INCIDENCE
+from flapwing.mjcf.chain.fluid import DRAG_AT_NORMAL_INCIDENCE
 from flapwing.modal.aero_coefficients import lift_drag
 from flapwing.modal.aero_matrices import aerodynamic_matrices, rigid_wing_forces
 from flapwing.modal.air_stiffness import AirCondition
@@ -26,7 +26,7 @@ from flapwing.validation.crosscheck.air import chain_points as points
 from flapwing.validation.crosscheck.air.cases import LINEAR_TIP_DEFLECTION
 from flapwing.validation.runs.sweep import stored_value
 
-CHAIN_ORDER = 2.0  # still-air frequencies converge at second order in N (mjcf.chain)
+CHAIN_ORDER = 2.0  # still-air frequencies converge at second order in N (mjcf.chain.model)
 GRAVITY = 9.80665  # m/s^2, standard gravity (ISO 80000-3)
 
 

@@ -2,7 +2,7 @@
 
 Every diagram is a file under OUT/<wing>/theta<T>/ (modal: ``<panel>.npz``, reused when its
 inputs match, resumed from its checkpoint otherwise: validation.paper.check.modal_diagram;
-the chain: the per-N files of ``chain-air/``, mjcf.air_diagram), so a rerun computes only
+the chain: the per-N files of ``chain-air/``, mjcf.diagrams.air), so a rerun computes only
 what is missing. The chain folder is the one ``flapwing diagram --model chain --medium air
 --wing FILE --out OUT/<wing>/theta<T>/chain-air`` writes, and its files are shared with it.
 """
@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from flapwing.mjcf.air_diagram import compute_air_chain_diagram
+from flapwing.mjcf.diagrams.air import compute_air_chain_diagram
 from flapwing.modal.diagram import StabilityDiagram, paper_axes, run_locally
 from flapwing.validation.paper.check import modal_diagram
 
@@ -107,7 +107,7 @@ def chain_panel(
     runner=run_locally,
     progress=None,
 ) -> StabilityDiagram:
-    """The chain in air at the N ladder, extrapolated (mjcf.air_diagram).
+    """The chain in air at the N ladder, extrapolated (mjcf.diagrams.air).
 
     Parameters
     ----------
@@ -117,7 +117,7 @@ def chain_panel(
     out : Path
     runner : callable
     progress : callable, optional
-        As for mjcf.air_diagram.compute_air_chain_diagram.
+        As for mjcf.diagrams.air.compute_air_chain_diagram.
 
     Returns
     -------

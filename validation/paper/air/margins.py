@@ -9,7 +9,7 @@ At the operating point of the wing file (Phi, Theta, s = f_w1/f of its [physical
   zeta_k = <phi_k^T C_a(tau) phi_k> / (2 omega_k) with phi_k the mode at rest in air
   (M + M_a normalised), omega_k its frequency in flap frequencies and <.> the mean over one
   flap period of the linearised aerodynamic damping C_a(tau) (modal: modal.aero_matrices;
-  chain: the added mass's velocity terms and the tabulated drag and lift, mjcf.air_map).
+  chain: the added mass's velocity terms and the tabulated drag and lift, mjcf.air.continuous).
 """
 
 from __future__ import annotations
@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 import scipy.linalg
-from flapwing.mjcf.air_diagram import compute_air_chain_diagram
-from flapwing.mjcf.air_map import CirculatoryProbe, identify_air
-from flapwing.mjcf.air_modes import rest_matrices, still_modes
-from flapwing.mjcf.chain import build_chain
-from flapwing.mjcf.diagram import compute_chain_diagram
+from flapwing.mjcf.air.continuous import CirculatoryProbe, identify_air
+from flapwing.mjcf.air.still_modes import rest_matrices, still_modes
+from flapwing.mjcf.chain.model import build_chain
+from flapwing.mjcf.diagrams.air import compute_air_chain_diagram
+from flapwing.mjcf.diagrams.ladder import compute_chain_diagram
 from flapwing.modal.air_stiffness import AirStiffness
 from flapwing.modal.conditions import FlightCondition
 from flapwing.modal.diagram import compute_diagram

@@ -5,7 +5,7 @@ is mu = 4 / (pi rho-hat c-hat_0^2) (docs/derivations/air.md section 1.2); for a 
 does not depend on s, so each row of constant mu is one modal column in air
 (modal.diagram.compute_diagram at that rho-hat). The rows run from MU_RANGE[1] (nearly vacuum)
 to MU_RANGE[0] (denser than water) on a logarithmic scale; the vacuum row is computed as
-well. The chain in air checks it on a coarser sub-mesh (mjcf.air_diagram per mu).
+well. The chain in air checks it on a coarser sub-mesh (mjcf.diagrams.air per mu).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from flapwing.mjcf.air_diagram import compute_air_chain_diagram
-from flapwing.mjcf.fluid import ChainFluid
+from flapwing.mjcf.chain.fluid import ChainFluid
+from flapwing.mjcf.diagrams.air import compute_air_chain_diagram
 from flapwing.modal.air_stiffness import AirCondition
 from flapwing.modal.conditions import INSTABILITY_EPSILON
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram
@@ -86,7 +86,7 @@ class MassRatioDiagram:
     vacuum : ndarray or None
         The vacuum row (modal), None for the chain.
     resolved : ndarray of bool or None
-        The chain's resolved mask (mjcf.diagram), None for the modal model.
+        The chain's resolved mask (mjcf.diagrams.ladder), None for the modal model.
     """
 
     ratios: np.ndarray
@@ -190,7 +190,7 @@ def chain_mass_ratio_diagram(
     """The chain in a fluid at the N ladder on the sub-mesh, extrapolated in N.
 
     Each mu is one chain diagram of one column (Phi) over the sub-mesh's s, kept in
-    out/mu<mu>/ (mjcf.air_diagram's per-N files, reused on a rerun).
+    out/mu<mu>/ (mjcf.diagrams.air's per-N files, reused on a rerun).
 
     Parameters
     ----------

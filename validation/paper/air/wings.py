@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from flapwing.mjcf.fluid import ChainFluid
+from flapwing.mjcf.chain.fluid import ChainFluid
 from flapwing.modal.air_stiffness import AirCondition
 from flapwing.modal.config import load_wing, load_wing_file
 from flapwing.modal.damping import ModalDamping

@@ -1,0 +1,173 @@
+"""The energy balance of the deformation over a window of whole flap periods.
+
+The deformation's energy E = 1/2 q*^T M_ee(q) q* + 1/2 sum k_j q_j^2 (elastic hinges only,
+in the feather frame, so the rigid motion's large kinetic energy does not enter) obeys
+
+    dE/dt = q*^T (F_frame + Q_h) - q*^T D q*,
+
+where F_frame is the generalised inertial load of the prescribed motion on the elastic
+hinges (Euler, centrifugal and Coriolis forces of the moving frame) and Q_h the homogenising
+load (zero in a forced run): their power is the energy fed in by the prescribed joints. With
+M q** + c(q, q*) - passive = tau (mj_inverse, continuous time), F_frame is minus the
+difference of the elastic rows of tau at (q, q*, [a_drive, 0]) and at (q, [0, q*_e], 0):
+positions, velocities and the prescribed drive acceleration only, no differenced elastic
+accelerations (docs/derivations/finite_amplitude.md, section 5).
+
+Over a limit cycle the fed and dissipated energies are equal; without damping the energy
+fed over a beat, from the start back to the start's size, is its change, ~0. The residual
+(fed - dissipated - change) is the bookkeeping's own error, first order in MuJoCo's step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..chain.motion import PrescribedMotion, state_slices
+from ..chain.rollouts import run_rollouts
+from ..linear.continuous import continuous_model
+
+
+@dataclass(frozen=True)
+class EnergyBalance:
+    """Energies of the deformation over a window (module docstring), in units m_0 R^2 omega^2.
+
+    Attributes
+    ----------
+    fed : float
+        Work of the prescribed motion (and of the homogenising load) on the deformation.
+    dissipated : float
+        Work of the joint dampers, >= 0.
+    change : float
+        E at the window's end minus E at its start.
+    peak : float
+        The largest E in the window (the scale of the relative values).
+    periods : int
+        Flap periods of the window.
+    """
+
+    fed: float
+    dissipated: float
+    change: float
+    peak: float
+    periods: int
+
+    @property
+    def residual(self) -> float:
+        """(fed - dissipated - change) / peak: the bookkeeping error, O(h)."""
+        return (self.fed - self.dissipated - self.change) / self.peak
+
+    @property
+    def cycle_balance(self) -> float:
+        """(fed - dissipated) / dissipated, or / peak without dissipation: 0 over a cycle."""
+        scale = self.dissipated if self.dissipated > 0.0 else self.peak
+        return (self.fed - self.dissipated) / scale
+
+    def to_dict(self) -> dict:
+        """JSON record: the energies and both relative values.
+
+        Returns
+        -------
+        dict
+        """
+        return {
+            "fed": self.fed,
+            "dissipated": self.dissipated,
+            "change": self.change,
+            "peak": self.peak,
+            "periods": self.periods,
+            "residual": self.residual,
+            "cycle_balance": self.cycle_balance,
+        }
+
+
+def energy_balance(
+    motion: PrescribedMotion,
+    start: np.ndarray,
+    periods: int,
+    homogenised: bool = True,
+) -> EnergyBalance:
+    """Run ``periods`` whole flap periods from ``start`` and integrate the powers per step.
+
+    Parameters
+    ----------
+    motion : PrescribedMotion
+    start : ndarray
+        A FULLPHYSICS state at a whole period (t = 2 pi k).
+    periods : int
+    homogenised : bool, optional
+        Whether the homogenising load acts (default True).
+
+    Returns
+    -------
+    EnergyBalance
+    """
+    power = _Powers(motion, homogenised)
+    steps = motion.steps_per_period
+    state = np.asarray(start, dtype=float)
+    first = power.energy(state)
+    fed = dissipated = 0.0
+    peak, previous = first, power.at(state, 0)
+    for _ in range(periods):
+        states = run_rollouts(motion, state, 1, homogenised, record_every=1)[0]
+        values = np.array([power.at(s, (k + 1) % steps) for k, s in enumerate(states)])
+        both = np.vstack([previous[None], values])
+        fed += motion.timestep * float(np.sum(0.5 * (both[1:, 0] + both[:-1, 0])))
+        dissipated += motion.timestep * float(np.sum(0.5 * (both[1:, 1] + both[:-1, 1])))
+        peak = max(peak, max(power.energy(s) for s in states[:: max(1, steps // 64)]))
+        state, previous = states[-1], values[-1]
+    change = power.energy(state) - first
+    return EnergyBalance(fed, dissipated, change, max(peak, power.energy(state)), periods)
+
+
+class _Powers:
+    """Per-state powers and the deformation's energy, from a continuous-time model copy."""
+
+    def __init__(self, motion: PrescribedMotion, homogenised: bool):
+        chain = motion.chain
+        self.model = continuous_model(chain).model
+        self.data = mujoco.MjData(self.model)
+        self.elastic, self.drives = chain.elastic_dofs, chain.drive_dofs
+        self.qpos, self.qvel = state_slices(self.model)
+        self.stiffness = self.model.jnt_stiffness[self.model.dof_jntid[self.elastic]]
+        self.damping = self.model.dof_damping[self.elastic]
+        _, _, accelerations = motion.rigid_trajectory()
+        self.drive_acceleration = accelerations[:, self.drives]
+        forces = motion.one_period_forces(homogenised=True)[:, self.elastic]
+        self.holding = forces if homogenised else np.zeros_like(forces)
+
+    def at(self, state: np.ndarray, step: int) -> np.ndarray:
+        """(fed power, dissipated power) at a state that lies ``step`` steps into a period."""
+        velocity = state[self.qvel][self.elastic]
+        loaded = self._inverse(state, state[self.qvel], self.drive_acceleration[step])
+        relative_velocity = np.zeros(self.model.nv)
+        relative_velocity[self.elastic] = velocity
+        relative = self._inverse(state, relative_velocity, np.zeros(2))
+        frame = relative - loaded
+        fed = float(velocity @ (frame + self.holding[step]))
+        return np.array([fed, float(self.damping @ velocity**2)])
+
+    def _inverse(self, state, velocity, drive_acceleration) -> np.ndarray:
+        data = self.data
+        data.qpos[:] = state[self.qpos]
+        data.qvel[:] = velocity
+        data.qacc[:] = 0.0
+        data.qacc[self.drives] = drive_acceleration
+        mujoco.mj_inverse(self.model, data)
+        return data.qfrc_inverse[self.elastic].copy()
+
+    def energy(self, state: np.ndarray) -> float:
+        """E = 1/2 q*_e^T M_ee q*_e + 1/2 sum k q_e^2 at ``state``."""
+        data = self.data
+        data.qpos[:] = state[self.qpos]
+        data.qvel[:] = 0.0
+        data.qacc[:] = 0.0
+        mujoco.mj_inverse(self.model, data)
+        mass = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, data, mass)
+        velocity = state[self.qvel][self.elastic]
+        position = state[self.qpos][self.elastic]  # hinge joints: qpos index = dof index
+        block = mass[np.ix_(self.elastic, self.elastic)]
+        return float(0.5 * velocity @ block @ velocity + 0.5 * self.stiffness @ position**2)

@@ -1,0 +1,165 @@
+"""The start of a finite-amplitude run: the critical Floquet vector, and the forced orbit.
+
+The chain's continuous-time monodromy (mjcf.linear.continuous, Magnus) gives the multiplier of
+largest modulus and its eigenvector. A real start is taken from it (for a complex pair,
+the real part after a phase turns its linear tip deflection real and positive at t = 0),
+and scaled so that the linear solution from it, propagated over the first flap period by
+the same Magnus steps, has a largest tip deflection of 1: times the stated tip deflection,
+the start then has that first-period envelope.
+
+For a forced run the linear periodic response to the inertial loading of the rigid motion,
+M q** + C q* + K q = -tau_e(t) (tau_e the elastic rows of continuous-time mj_inverse at the
+rigid state), is x0 = (I - Q)^-1 x_p, x_p the forced response over one period from rest:
+the orbit a stable point stays on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition
+from flapwing.modal.frame_form import (
+    DEFAULT_MAGNUS_STEPS,
+    FrameRateSystem,
+    drive_states,
+    magnus_monodromy,
+    magnus_trajectory,
+)
+from flapwing.modal.kinematics import Kinematics
+
+from ..chain.deflection import linear_tip_deflection
+from ..chain.model import ChainModel
+from ..linear.continuous import continuous_model
+
+
+@dataclass(frozen=True)
+class CriticalStart:
+    """The critical Floquet multiplier and a real start along its vector.
+
+    Attributes
+    ----------
+    multiplier : complex
+        The multiplier of largest modulus over one flap period (Im >= 0 of a pair).
+    direction : ndarray, shape (4N,)
+        Elastic (q, q*) whose linear response has a largest tip deflection of 1 over the
+        first flap period.
+    multipliers : ndarray of complex
+        All 4N multipliers of the continuous-time map.
+    """
+
+    multiplier: complex
+    direction: np.ndarray
+    multipliers: np.ndarray
+
+    @property
+    def max_multiplier(self) -> float:
+        """max|mu|."""
+        return abs(self.multiplier)
+
+    @property
+    def growth_per_period(self) -> float:
+        """sigma = ln max|mu| per flap period (docs/derivations/model.md, 4)."""
+        return math.log(self.max_multiplier)
+
+    @property
+    def stable(self) -> bool:
+        """max|mu| <= 1 + epsilon (Eq. 43)."""
+        return self.max_multiplier <= 1.0 + INSTABILITY_EPSILON
+
+
+def critical_start(
+    chain: ChainModel,
+    system: FrameRateSystem,
+    condition: FlightCondition,
+    kinematics: Kinematics,
+    steps: int = DEFAULT_MAGNUS_STEPS,
+) -> CriticalStart:
+    """The critical multiplier and its start direction (module docstring).
+
+    Parameters
+    ----------
+    chain : ChainModel
+    system : FrameRateSystem
+        The chain's identified linearisation (mjcf.linear.continuous.identify).
+    condition : FlightCondition
+    kinematics : Kinematics
+    steps : int, optional
+        Magnus steps per flap period (default 128).
+
+    Returns
+    -------
+    CriticalStart
+    """
+    multipliers, vectors = np.linalg.eig(magnus_monodromy(system, condition, kinematics, steps))
+    largest = np.abs(multipliers)
+    # of a conjugate pair, the member with Im >= 0; ties by index, so the choice is stable
+    index = int(np.lexsort((-multipliers.imag, -np.round(largest, 12)))[0])
+    vector = vectors[:, index]
+    tip = complex(linear_tip_deflection(chain, vector[: vector.size // 2]))
+    if abs(tip) > 1e-12 * np.abs(vector).max():
+        phase = tip.conjugate() / abs(tip)
+    else:  # a vector that does not bend the tip (a torsion mode of an uncoupled wing)
+        big = vector[np.argmax(np.abs(vector))]
+        phase = big.conjugate() / abs(big)
+    direction = (vector * phase).real
+    trajectory = magnus_trajectory(system, condition, kinematics, direction, steps)
+    size = direction.size // 2
+    envelope = np.abs(linear_tip_deflection(chain, trajectory[1:, :size])).max()
+    if envelope <= 1e-12 * np.abs(direction).max():  # no bending: scale the tip twist
+        envelope = np.abs(trajectory[1:, chain.layout.segments : size].sum(axis=1)).max()
+    return CriticalStart(complex(multipliers[index]), direction / envelope, multipliers)
+
+
+def forced_orbit(
+    chain: ChainModel,
+    system: FrameRateSystem,
+    condition: FlightCondition,
+    kinematics: Kinematics,
+    steps: int = DEFAULT_MAGNUS_STEPS,
+) -> np.ndarray:
+    """The linear forced periodic response at the Magnus step times of one flap period.
+
+    Parameters
+    ----------
+    chain : ChainModel
+    system : FrameRateSystem
+    condition : FlightCondition
+    kinematics : Kinematics
+    steps : int, optional
+        Magnus steps per flap period (default 128).
+
+    Returns
+    -------
+    ndarray, shape (steps + 1, 4N)
+        Elastic (q, q*) at t = 2 pi k / steps; the first and last rows are equal.
+    """
+    loading = _inertial_loading(chain, condition, kinematics)
+    size = 2 * system.mass.shape[0]
+    monodromy = magnus_monodromy(system, condition, kinematics, steps)
+    from_rest = magnus_trajectory(system, condition, kinematics, np.zeros(size), steps, loading)
+    start = np.linalg.solve(np.eye(size) - monodromy, from_rest[-1])
+    return magnus_trajectory(system, condition, kinematics, start, steps, loading)
+
+
+def _inertial_loading(chain: ChainModel, condition: FlightCondition, kinematics: Kinematics):
+    """F(t) = -tau_e(t): the rigid motion's load on the elastic hinges, continuous time."""
+    model = continuous_model(chain).model
+    data = mujoco.MjData(model)
+    (flap, feather), elastic = chain.drive_dofs, chain.elastic_dofs
+
+    def loading(times) -> np.ndarray:
+        forces = []
+        for drive in drive_states(condition, kinematics, np.asarray(times)):
+            data.qpos[:], data.qvel[:], data.qacc[:] = 0.0, 0.0, 0.0
+            data.qpos[feather] = drive.feather_angle
+            data.qvel[flap], data.qvel[feather] = drive.flap_rate, drive.feather_rate
+            data.qacc[flap] = drive.flap_acceleration
+            data.qacc[feather] = drive.feather_acceleration
+            mujoco.mj_inverse(model, data)
+            forces.append(-data.qfrc_inverse[elastic])
+        return np.array(forces)
+
+    return loading

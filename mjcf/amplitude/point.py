@@ -1,0 +1,359 @@
+"""Finite amplitude: what the geometrically exact chain does after an instability starts.
+
+:func:`finite_amplitude` runs the nonlinear MuJoCo chain from the prescribed motion plus a
+small start along the critical Floquet vector (mjcf.amplitude.floquet_start), both signs of it, for
+P flap periods or until the outcome is known (mjcf.amplitude.run), and reads each response
+(mjcf.amplitude.envelope): ``decays``, ``saturates`` (amplitude, twist, response period),
+``diverges`` (a segment turned past the breaking angle, or MuJoCo's divergence) or
+``unsettled`` (still growing at the last period). The point's outcome is the worse of the
+two starts. docs/derivations/finite_amplitude.md gives the modelling choices: homogenised by
+default (the rigid motion is an exact solution and the linear phase is the Floquet problem
+itself), forced as an option; without damping the system is conservative and
+``saturates`` means the maximum of the first beat, with joint damping the limit cycle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from flapwing.modal import quantities as qty
+from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.errors import ParameterError
+from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS
+from flapwing.modal.wing import WingDefinition
+from threadpoolctl import threadpool_limits
+
+from ..chain.damping import damping_ratio_to_beta, require_undamped
+from ..chain.deflection import linear_tip_deflection
+from ..chain.model import ChainModel, build_chain, with_timestep
+from ..chain.motion import PrescribedMotion
+from ..chain.timestep import DEFAULT_H_OMEGA_MAX, stepping_timestep
+from ..linear.continuous import identify
+from . import run
+from .energy import EnergyBalance, energy_balance
+from .envelope import (
+    ResponsePeriod,
+    departure_deflection,
+    linear_growth,
+    multiplier_kind,
+    period_envelope,
+    response_period,
+)
+from .floquet_start import CriticalStart, critical_start, forced_orbit
+from .results import AmplitudeResult, StartResult
+
+SAMPLES_PER_PERIOD = 32  # divides the 128 Magnus steps of the start's orbit
+ENERGY_PERIODS = 4  # whole periods of the energy window: holds 1- and 2-period cycles
+SPECTRUM_PERIODS = 16
+
+
+@dataclass(frozen=True)
+class AmplitudeSettings:
+    """How a finite-amplitude run is made (docs/derivations/finite_amplitude.md).
+
+    Attributes
+    ----------
+    start_tip : float
+        The start's first-period tip deflection over R, in [1e-8, 1e-2) (default 1e-4).
+    periods : int
+        At most this many flap periods (default 200).
+    homogenised : bool
+        True (default): the holding load cancels the rigid motion's inertial load (the
+        undeformed wing is an exact solution); False: the physical, forced run.
+    joint_damping : float
+        zeta_w1 of stiffness-proportional joint damping (default 0: vacuum, conservative).
+    signs : tuple of int
+        The starts, +1 and/or -1 times the critical direction (default both).
+    breaking_angle_deg : float
+        A segment turned this far from the rigid wing breaks it (default 90).
+    energy : bool
+        Whether a saturating start gets its energy balance (default True).
+    h_omega_max : float
+        MuJoCo's step as h omega_max over the moving chain (mjcf.chain.timestep; default 1.5).
+    """
+
+    start_tip: float = 1e-4
+    periods: int = 200
+    homogenised: bool = True
+    joint_damping: float = 0.0
+    signs: tuple = (1, -1)
+    breaking_angle_deg: float = 90.0
+    energy: bool = True
+    h_omega_max: float = DEFAULT_H_OMEGA_MAX
+
+    def __post_init__(self):
+        qty.START_TIP(self.start_tip, "start_tip")
+        qty.AMPLITUDE_PERIODS(self.periods, "periods")
+        qty.JOINT_DAMPING(self.joint_damping, "joint_damping")
+        qty.BREAKING_ANGLE(self.breaking_angle_deg, "breaking_angle_deg")
+        qty.H_OMEGA_MAX(self.h_omega_max, "h_omega_max")
+        if not self.signs or any(sign not in (1, -1) for sign in self.signs):
+            raise ParameterError("signs", self.signs, "must be +1 and/or -1")
+
+
+def amplitude_chain(
+    wing: WingDefinition, condition: FlightCondition, segments: int, settings: AmplitudeSettings
+) -> ChainModel:
+    """The chain of a finite-amplitude run: calibrated, in vacuum, with MuJoCo's step for
+    the flight condition shortened to a whole number of samples per period.
+
+    Parameters
+    ----------
+    wing : WingDefinition
+        Undamped (the chain has joint damping only).
+    condition : FlightCondition
+    segments : int
+    settings : AmplitudeSettings
+
+    Returns
+    -------
+    ChainModel
+    """
+    chain = base_chain(wing, condition.cantilever_frequency_ratio, segments, settings)
+    return stepped_chain(chain, identify(chain), condition, wing, settings.h_omega_max)
+
+
+def base_chain(
+    wing: WingDefinition, ratio: float, segments: int, settings: AmplitudeSettings
+) -> ChainModel:
+    """The calibrated chain at s = ``ratio`` in vacuum, before its step is chosen.
+
+    Parameters
+    ----------
+    wing : WingDefinition
+    ratio : float
+    segments : int
+    settings : AmplitudeSettings
+
+    Returns
+    -------
+    ChainModel
+    """
+    require_undamped(wing)
+    beta = damping_ratio_to_beta(settings.joint_damping, ratio)
+    return build_chain(wing, segments, ratio, joint_damping_ratio=beta)
+
+
+def stepped_chain(
+    chain: ChainModel,
+    system,
+    condition: FlightCondition,
+    wing,
+    h_omega_max: float = DEFAULT_H_OMEGA_MAX,
+) -> ChainModel:
+    """``chain`` with MuJoCo's step for ``condition`` (mjcf.chain.timestep), shortened so that a
+    period holds a whole number of SAMPLES_PER_PERIOD samples.
+
+    Parameters
+    ----------
+    chain : ChainModel
+    system : FrameRateSystem
+        Its identified linearisation.
+    condition : FlightCondition
+    wing : WingDefinition
+    h_omega_max : float, optional
+        Default 1.5.
+
+    Returns
+    -------
+    ChainModel
+    """
+    segments = chain.layout.segments
+    step = stepping_timestep(system, condition, wing.kinematics, h_omega_max, segments)
+    steps = math.ceil(round(2.0 * math.pi / step) / SAMPLES_PER_PERIOD) * SAMPLES_PER_PERIOD
+    return with_timestep(chain, 2.0 * math.pi / steps)
+
+
+def finite_amplitude(
+    wing: WingDefinition,
+    condition: FlightCondition,
+    segments: int = 20,
+    settings: AmplitudeSettings = AmplitudeSettings(),
+    progress=None,
+) -> AmplitudeResult:
+    """Run the chain at one point from both signs of the critical Floquet vector.
+
+    Parameters
+    ----------
+    wing : WingDefinition
+        Undamped; its kinematics drive the chain.
+    condition : FlightCondition
+        s > 0.
+    segments : int, optional
+        N (default 20).
+    settings : AmplitudeSettings, optional
+    progress : callable, optional
+        ``progress(done_periods, total_periods)``.
+
+    Returns
+    -------
+    AmplitudeResult
+
+    Raises
+    ------
+    ParameterError
+        On an input out of range or a damped wing.
+    """
+    qty.CHAIN_FREQUENCY_RATIO(condition.cantilever_frequency_ratio, "ratio")
+    # small dense matrices: one BLAS thread (oversubscribed threads spin, modal.floquet)
+    with threadpool_limits(limits=1, user_api="blas"):
+        base = base_chain(wing, condition.cantilever_frequency_ratio, segments, settings)
+        system = identify(base)  # continuous time: the same at any MuJoCo step
+        chain = stepped_chain(base, system, condition, wing, settings.h_omega_max)
+        critical = critical_start(chain, system, condition, wing.kinematics)
+        return amplitude_from(chain, system, critical, condition, wing, settings, progress)
+
+
+def amplitude_from(
+    chain: ChainModel,
+    system,
+    critical: CriticalStart,
+    condition: FlightCondition,
+    wing: WingDefinition,
+    settings: AmplitudeSettings,
+    progress=None,
+) -> AmplitudeResult:
+    """The runs of :func:`finite_amplitude` on a prepared chain (a map shares the chain and
+    its linearisation along a row of fixed s).
+
+    Parameters
+    ----------
+    chain : ChainModel
+        From :func:`amplitude_chain` for ``condition``.
+    system : FrameRateSystem
+        Its identified linearisation (mjcf.linear.continuous.identify).
+    critical : CriticalStart
+        From mjcf.amplitude.floquet_start.critical_start at ``condition``.
+    condition : FlightCondition
+    wing : WingDefinition
+    settings : AmplitudeSettings
+    progress : callable, optional
+
+    Returns
+    -------
+    AmplitudeResult
+    """
+    plan, reference = _plan(chain, system, condition, wing, settings, critical)
+    signs = settings.signs if settings.homogenised else (0, *settings.signs)
+    tracks = [
+        run.StartTrack(sign, _start_state(plan, reference, sign * critical.direction, settings))
+        for sign in signs
+    ]
+    run.advance(plan, tracks, progress)
+    forced = None if settings.homogenised else tracks.pop(0)
+    starts = [_read(plan, track, critical, settings, forced) for track in tracks]
+    return AmplitudeResult(
+        condition,
+        chain.layout.segments,
+        settings,
+        critical,
+        starts,
+        plan.motion.steps_per_period,
+        plan.motion.timestep,
+        dict(chain.metadata),
+        None if forced is None else _forced_response(plan, forced),
+    )
+
+
+def _forced_response(plan, track) -> dict:
+    """The unperturbed forced run: its amplitude, and how far it left the linear orbit."""
+    tip, twist = track.series("tip"), track.series("twist")
+    departure = run.deviation(plan, track)[0]
+    linear = float(np.abs(plan.reference_tip).max())
+    return {
+        "outcome": "diverges" if track.outcome == "diverges" else "bounded",
+        "where": track.where,
+        "tip_deflection_amplitude": float(np.abs(tip).max()) if tip.size else 0.0,
+        "twist_amplitude_deg": math.degrees(float(np.abs(twist).max())) if tip.size else 0.0,
+        "linear_tip_deflection_amplitude": linear,
+        "orbit_deviation": float(np.abs(departure).max() / linear) if tip.size else 0.0,
+        "periods_run": tip.size // plan.per_period,
+    }
+
+
+def _plan(chain, system, condition, wing, settings, critical):
+    """The shared run plan and the reference orbit (elastic states at the sample phases)."""
+    size = 2 * chain.elastic_dofs.size
+    if settings.homogenised:
+        reference = np.zeros((SAMPLES_PER_PERIOD + 1, size))
+    else:
+        orbit = forced_orbit(chain, system, condition, wing.kinematics)
+        reference = orbit[:: DEFAULT_MAGNUS_STEPS // SAMPLES_PER_PERIOD]
+    half = size // 2
+    plan = run.RunPlan(
+        motion=PrescribedMotion(chain, condition, wing.kinematics),
+        homogenised=settings.homogenised,
+        per_period=SAMPLES_PER_PERIOD,
+        reference_tip=linear_tip_deflection(chain, reference[1:, :half]),
+        reference_twist=reference[1:, chain.layout.segments : half].sum(axis=1),
+        start_tip=settings.start_tip,
+        periods=settings.periods,
+        breaking_angle=math.radians(settings.breaking_angle_deg),
+        damped=settings.joint_damping > 0.0,
+        stable=critical.stable,
+    )
+    return plan, reference
+
+
+def _start_state(plan, reference, direction, settings) -> np.ndarray:
+    start = reference[0] + settings.start_tip * direction
+    half = start.size // 2
+    return plan.motion.initial_state(start[:half], start[half:])
+
+
+def _read(
+    plan, track, critical: CriticalStart, settings: AmplitudeSettings, forced=None
+) -> StartResult:
+    """A finished track as a StartResult (mjcf.amplitude.envelope;
+    docs/derivations/finite_amplitude.md,
+    section 3)."""
+    tip, twist = run.deviation(plan, track, forced)
+    per = plan.per_period
+    envelope = period_envelope(tip, per) if tip.size else np.zeros(0)
+    twist_envelope = period_envelope(twist, per) if twist.size else np.zeros(0)
+    total_tip = period_envelope(track.series("tip"), per) if tip.size else np.zeros(1)
+    total_twist = period_envelope(track.series("twist"), per) if tip.size else np.zeros(1)
+    settled = plan.damped and track.outcome == "saturates"
+    sigma = critical.growth_per_period
+    window = 1 if multiplier_kind(critical.multiplier) != "quasi-periodic" else 4
+    return StartResult(
+        sign=track.sign,
+        outcome=track.outcome,
+        linear_growth_per_period=linear_growth(envelope) if envelope.size else None,
+        tip_deflection_amplitude=float(total_tip[-1] if settled else total_tip.max()),
+        twist_amplitude_deg=math.degrees(total_twist[-1] if settled else total_twist.max()),
+        response=_response(tip, per, envelope, track.outcome == "saturates" and not plan.damped),
+        departure_tip_deflection=(
+            departure_deflection(envelope, sigma, window) if sigma > 0 and envelope.size else None
+        ),
+        periods_run=envelope.size,
+        where=track.where,
+        energy=_energy(plan, track) if settings.energy and track.outcome == "saturates" else None,
+        envelope=envelope,
+        twist_envelope=twist_envelope,
+    )
+
+
+def _response(tip, per_period: int, envelope, around_maximum: bool) -> ResponsePeriod | None:
+    """The response period over SPECTRUM_PERIODS periods: centred on the envelope's maximum
+    for an undamped saturating start (the beat's maximum, which the amplitude describes; its
+    collapse afterwards is another motion), else the last ones (the limit cycle, or the
+    growth before breaking)."""
+    periods = tip.size // per_period
+    if periods < 4:
+        return None
+    count = min(periods, SPECTRUM_PERIODS)
+    first = periods - count
+    if around_maximum:
+        first = min(max(int(np.argmax(envelope)) - count // 2, 0), periods - count)
+    return response_period(tip[first * per_period : (first + count) * per_period], per_period)
+
+
+def _energy(plan, track) -> EnergyBalance | None:
+    """Over the last ENERGY_PERIODS whole periods (the limit cycle, when damped)."""
+    if len(track.period_states) <= ENERGY_PERIODS:
+        return None
+    start = track.period_states[-ENERGY_PERIODS - 1]
+    return energy_balance(plan.motion, start, ENERGY_PERIODS, plan.homogenised)
