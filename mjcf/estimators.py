@@ -16,18 +16,18 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from flapwing.modal.conditions import FlightCondition, require_condition
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.beam.frame_form import DEFAULT_MAGNUS_STEPS
+from flapwing.modal.definition.conditions import FlightCondition, require_condition
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.kinematics import Kinematics
+from flapwing.modal.definition.wing import WingDefinition, require_wing
 from flapwing.modal.floquet import max_multipliers
-from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS
-from flapwing.modal.frame_stiffness import FrameRateStiffness
-from flapwing.modal.kinematics import Kinematics
-from flapwing.modal.resolution import (
+from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
+from flapwing.modal.solvers.resolution import (
     BELOW_BASIS_REACH,
     REFINEMENT_NOT_CONVERGED,
     RESOLVED_MAX_MULTIPLIER,
 )
-from flapwing.modal.wing import WingDefinition, require_wing
 
 from .air.continuous import air_monodromy, identify_air
 from .air.stepping import air_linearized_monodromy
@@ -131,7 +131,7 @@ def _reduced(
         {
             "reduced_size": reduced.mass.shape[0],
             "steps": abs(int(steps[0])),
-            "refinement_converged": bool(steps[0] > 0),  # modal.adiabatic
+            "refinement_converged": bool(steps[0] > 0),  # modal.solvers.adiabatic
             "lowest_truncated_frequency": None if math.isinf(truncated) else truncated,
             "basis_reach": BASIS_REACH,
         },

@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.errors import SimulationDiverged
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.errors import SimulationDiverged
+from flapwing.modal.definition.wing import WingDefinition
 
 from .air.stepping import AirStepper, _check_state, air_linearized_monodromy, homogenising_forces
 from .chain import messages

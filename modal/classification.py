@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .conditions import FlightCondition
+from .beam.matrices import modal_system
+from .definition.conditions import FlightCondition
+from .definition.wing import WingDefinition
 from .floquet import floquet
-from .matrices import modal_system
-from .wing import WingDefinition
 
 TORSION_SHARE, BENDING_SHARE = 0.8, 0.2
 

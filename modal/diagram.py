@@ -25,23 +25,23 @@ from pathlib import Path
 
 import numpy as np
 
-from . import quantities as qty
-from .adiabatic import MAX_REFINED_STEPS
-from .air_floquet import air_solver_metadata
-from .air_stiffness import AirCondition, AirStiffness
-from .conditions import INSTABILITY_EPSILON, SolverSettings
-from .errors import ParameterError
+from .air.floquet import air_solver_metadata
+from .air.stiffness import AirCondition, AirStiffness
+from .definition import quantities as qty
+from .definition.conditions import INSTABILITY_EPSILON, SolverSettings
+from .definition.errors import ParameterError
+from .definition.wing import WingDefinition, require_wing
 from .floquet import max_multipliers
 from .provenance import provenance
-from .resolution import resolved_values
 from .results import to_json, write_json_atomic, write_npz_atomic
-from .stiffness import PeriodicStiffness, TabulatedStiffness
-from .wing import WingDefinition, require_wing
+from .solvers.adiabatic import MAX_REFINED_STEPS
+from .solvers.resolution import resolved_values
+from .solvers.stiffness import PeriodicStiffness, TabulatedStiffness
 
 PAPER_GRID = 601  # points per side in all the paper's diagrams
 PAPER_MAX_STROKE = 180.0  # deg
 PAPER_MAX_RATIO = 4.0  # omega_w1/omega
-# 2: strongly unstable points refined a posteriori (modal.adiabatic); a version-1 checkpoint
+# 2: strongly unstable points refined a posteriori (modal.solvers.adiabatic); a version-1 checkpoint
 # would mix two kernels and is refused
 FORMAT_VERSION = 2
 CHECKPOINT_SECONDS = 10.0
@@ -61,7 +61,7 @@ class StabilityDiagram:
         max|mu| over 2 pi (Eq. 42).
     steps : ndarray
         Integration steps per point (0 where a diagram is derived, e.g. extrapolated),
-        negated where the adiabatic refinement reached its cap unconverged (modal.adiabatic;
+        negated where the adiabatic refinement reached its cap unconverged (modal.solvers.adiabatic;
         counted in metadata ``refinement_capped_points``).
     metadata : dict
         Every input, JSON-serialisable (also the .json sidecar).
@@ -194,7 +194,7 @@ def paper_axes(
     Raises
     ------
     ParameterError
-        A value outside its quantity's range (modal.quantities).
+        A value outside its quantity's range (modal.definition.quantities).
     """
     grid = qty.GRID(grid, "grid")
     max_stroke_deg = qty.MAX_STROKE(max_stroke_deg, "max_stroke_deg")
@@ -280,7 +280,7 @@ def refinement_metadata(stiffness) -> dict:
     Parameters
     ----------
     stiffness : TabulatedStiffness
-        Its ``refine_above``, ``refine_below`` and ``refine_tolerance`` (modal.adiabatic).
+        Its ``refine_above``, ``refine_below`` and ``refine_tolerance`` (modal.solvers.adiabatic).
 
     Returns
     -------
@@ -574,7 +574,8 @@ def compute_diagram(
     StabilityDiagram
         Its metadata also has ``elapsed_seconds``, ``resumed_rows`` and ``resolved_fraction``;
         the array ``resolved`` is False where max|mu| is not a resolved number (above
-        RESOLVED_MAX_MULTIPLIER, or the refinement stopped unconverged: modal.resolution, the
+        RESOLVED_MAX_MULTIPLIER, or the refinement stopped unconverged: modal.solvers.resolution,
+        the
         meaning of a chain diagram's ``resolved``).
 
     Raises
@@ -626,7 +627,7 @@ def mesh_axes(flap_strokes_deg=None, ratios=None) -> tuple[np.ndarray, np.ndarra
     ----------
     flap_strokes_deg, ratios : array_like, optional
         Non-empty 1-D arrays of finite values within the flap-stroke and frequency-ratio
-        ranges (modal.quantities); default :func:`paper_axes`.
+        ranges (modal.definition.quantities); default :func:`paper_axes`.
 
     Returns
     -------
@@ -666,7 +667,7 @@ def sweep_diagram(
     Parameters
     ----------
     stiffness : TabulatedStiffness or None
-        The modal model's (Eq. 36) or a reduced chain's (modal.frame_stiffness); None with
+        The modal model's (Eq. 36) or a reduced chain's (modal.solvers.frame_stiffness); None with
         ``block_task``.
     metadata : dict
         Every input; the checkpoint's fingerprint is taken from it.

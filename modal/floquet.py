@@ -28,33 +28,33 @@ import numpy as np
 import scipy.linalg
 from threadpoolctl import threadpool_limits
 
-from . import adiabatic_kernels, kernels
-from .adiabatic import (
+from .air.floquet import (
+    RECHECK_BAND,
+    AirFloquetMethod,
+    air_fundamental_matrix,
+    air_max_multipliers,
+)
+from .air.stiffness import AirCondition, AirStiffness
+from .definition.conditions import FlightCondition, SolverSettings, require_condition
+from .definition.errors import SimulationDiverged
+from .definition.wing import WingDefinition, require_wing
+from .solvers import adiabatic_kernels, kernels
+from .solvers.adiabatic import (
     AdiabaticMethod,
     adiabatic_max_multipliers,
     flattened_points,
     refine_deep,
     rule_values,
 )
-from .air_floquet import (
-    RECHECK_BAND,
-    AirFloquetMethod,
-    air_fundamental_matrix,
-    air_max_multipliers,
-)
-from .air_stiffness import AirCondition, AirStiffness
-from .conditions import FlightCondition, SolverSettings, require_condition
-from .errors import SimulationDiverged
-from .multipliers import FloquetResult
-from .resolution import REFINEMENT_NOT_CONVERGED
-from .stiffness import (
+from .solvers.multipliers import FloquetResult
+from .solvers.resolution import REFINEMENT_NOT_CONVERGED
+from .solvers.stiffness import (
     MAX_STEPS,
     TABLE_CACHE_BYTES,
     TABLE_PIECE_BYTES,
     PeriodicStiffness,
     TabulatedStiffness,
 )
-from .wing import WingDefinition, require_wing
 
 _CHUNK = 2048  # points per kernel call: big enough to amortise the call, small enough to balance
 
@@ -81,7 +81,7 @@ def max_multipliers(
     -------
     max_multiplier, steps : ndarray
         Flattened: max|mu| per point (Eq. 42) and the steps over the integrated period,
-        negated where the adiabatic refinement stopped unconverged (modal.adiabatic).
+        negated where the adiabatic refinement stopped unconverged (modal.solvers.adiabatic).
     """
     if isinstance(stiffness, AirStiffness):  # in air (docs/derivations/air.md section 4)
         with threadpool_limits(limits=1, user_api="blas"):
@@ -96,7 +96,7 @@ def max_multipliers(
 
 
 def _splitting(stiffness: TabulatedStiffness, flap_strokes_deg, ratios, settings: SolverSettings):
-    """The symplectic splitting at steps per cycle of the fastest mode (modal.kernels)."""
+    """The symplectic splitting at steps per cycle of the fastest mode (modal.solvers.kernels)."""
     phi = np.radians(np.asarray(flap_strokes_deg, dtype=float)).ravel()
     s2 = (np.asarray(ratios, dtype=float) ** 2).ravel()
     reversible = stiffness.reversible
@@ -163,7 +163,7 @@ def _streamed_chunk(size: int) -> int:
 
 
 def _adiabatic(stiffness: TabulatedStiffness, flap_strokes_deg, ratios, _settings):
-    """The adiabatic elimination of the fast modes, exact-drift splitting (modal.adiabatic)."""
+    """The adiabatic elimination of the fast modes, exact-drift splitting (modal.solvers.adiabatic)."""
     return adiabatic_max_multipliers(
         _adiabatic_method(stiffness), flap_strokes_deg, ratios, _evaluate_in_pool
     )
@@ -193,7 +193,7 @@ def rule_multipliers(
         Phi (deg) and s of each point, same shape.
     predict_refusals : bool
         Start each point at the step count its refused eliminations would be bumped to
-        (modal.adiabatic.AdiabaticMethod.unrefused_steps).
+        (modal.solvers.adiabatic.AdiabaticMethod.unrefused_steps).
 
     Returns
     -------
@@ -227,7 +227,7 @@ def refined_multipliers(
     Returns
     -------
     values, steps : ndarray
-        Flattened, over T: refined where ``where`` (modal.adiabatic.refine_deep), else the
+        Flattened, over T: refined where ``where`` (modal.solvers.adiabatic.refine_deep), else the
         input.
     """
     phi, s2 = flattened_points(flap_strokes_deg, ratios)
@@ -345,12 +345,12 @@ def floquet(
 
     The step count follows the a-priori rule of the splitting (``settings``). Its error in
     max|mu| grows with the growth (an error of the exponent is a relative error of max|mu|),
-    so at max|mu| >= the stiffness's ``refine_above`` (100, as in diagrams: modal.adiabatic)
+    so at max|mu| >= the stiffness's ``refine_above`` (100, as in diagrams: modal.solvers.adiabatic)
     the steps are doubled until two successive values of max|mu| agree to its
     ``refine_tolerance`` (1e-5 relative), at most up to MAX_STEPS; the finer is kept, also
     above ``refine_below``, where a diagram keeps the rule's value (one point is cheap, and
     its number is printed, marked not resolved). A point that reaches the cap unconverged
-    is marked ``refinement_not_converged`` (modal.resolution). ``extra["step_refinement"]``
+    is marked ``refinement_not_converged`` (modal.solvers.resolution). ``extra["step_refinement"]``
     records what was done.
 
     Parameters
@@ -473,7 +473,7 @@ def _to_paper_state(stiffness: PeriodicStiffness, monodromy_u: np.ndarray) -> np
 
 def _floquet_in_air(wing, condition, settings, steps, air: AirCondition) -> FloquetResult:
     """One point in air (docs/derivations/air.md section 4): the retained modes integrated, the rest
-    by their averaged decay (modal.air_floquet.air_fundamental_matrix)."""
+    by their averaged decay (modal.air.floquet.air_fundamental_matrix)."""
     stiffness = AirStiffness(
         wing,
         condition.feather_stroke_deg,

@@ -14,17 +14,17 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
-from . import kernels
-from . import quantities as qty
-from .air_reference import air_fundamentals
-from .air_stiffness import AirCondition, AirStiffness
-from .conditions import FlightCondition, SolverSettings
-from .errors import ParameterError
+from .air.reference import air_fundamentals
+from .air.stiffness import AirCondition, AirStiffness
+from .definition import quantities as qty
+from .definition.conditions import FlightCondition, SolverSettings
+from .definition.errors import ParameterError
+from .definition.wing import WingDefinition
 from .provenance import provenance
-from .resolution import point_resolution
 from .results import to_json, write_json_atomic, write_npz_atomic
-from .stiffness import PeriodicStiffness
-from .wing import WingDefinition
+from .solvers import kernels
+from .solvers.resolution import point_resolution
+from .solvers.stiffness import PeriodicStiffness
 
 
 @dataclass
@@ -171,7 +171,7 @@ def tip_response(
         Step control of the splitting integrator.
     air : AirCondition, optional
         The air around the wing (docs/derivations/air.md): the homogeneous linearised system in air,
-        its fundamental matrices by DOP853 (modal.air_reference, rtol 1e-10); default None,
+        its fundamental matrices by DOP853 (modal.air.reference, rtol 1e-10); default None,
         vacuum, unchanged.
 
     Returns
@@ -243,7 +243,9 @@ def tip_response(
         "max_multiplier": float(stiffness.to_flap_period(np.array(largest))),
         "downstroke": "phi-hat decreasing (phi-hat* < 0)",
     }
-    metadata.update(point_resolution(metadata["max_multiplier"]).to_dict())  # modal.resolution
+    metadata.update(
+        point_resolution(metadata["max_multiplier"]).to_dict()
+    )  # modal.solvers.resolution
     return TimeResponse(tau, tip_bending, tip_torsion, q, wing.kinematics.flap_rate(tau), metadata)
 
 
@@ -319,7 +321,7 @@ def _response_in_air(wing, condition, perturb, amplitude, periods, air) -> TimeR
             "air": air.describe(),
         },
         "samples_per_period": AIR_SAMPLES,
-        "integrator": f"DOP853 rtol = atol = {AIR_TOLERANCE:g} (modal.air_reference)",
+        "integrator": f"DOP853 rtol = atol = {AIR_TOLERANCE:g} (modal.air.reference)",
         "max_multiplier": largest,
         "downstroke": "phi-hat decreasing (phi-hat* < 0)",
     }

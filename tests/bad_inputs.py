@@ -42,8 +42,8 @@ def _write(name: str, text: str | bytes):
 
 def _foreign_partial(folder: Path) -> None:
     """An interrupted diagram of other settings (Theta = 60) in folder/d."""
+    from flapwing.modal.definition.wing import baseline
     from flapwing.modal.diagram import compute_diagram, paper_axes
-    from flapwing.modal.wing import baseline
 
     strokes, ratios = paper_axes(11)
 
@@ -692,7 +692,8 @@ BAD_INPUTS = (
         "--out",
         lambda folder: (folder / "folder").mkdir(),
     ),
-    # --- the medium and wings in physical units (docs/derivations/air.md) ---------------------------
+    # --- the medium and wings in physical units (docs/derivations/air.md)
+    # ---------------------------
     BadInput("medium unknown", ("floquet", *POINT, "--medium", "mercury"), "--medium"),
     BadInput("medium negative density", ("floquet", *POINT, "--medium", "-1"), "--medium"),
     BadInput("medium beyond the bound", ("modes", "--medium", "3e4"), "--medium"),

@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.wing import baseline
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
@@ -24,7 +24,7 @@ def southwell_coefficient():
 
     chi = cosh bx - cos bx - k (sinh bx - sin bx), k = (cosh b + cos b)/(sinh b + sin b), b the
     first root of 1 + cos b cosh b = 0; P11 = int S_x chi'^2 with S_x = (1 - x^2)/2 (Eq. 14,
-    uniform m = R = 1) and C11 = int chi^2. Independent of flapwing.modal.modes (its stable
+    uniform m = R = 1) and C11 = int chi^2. Independent of flapwing.modal.beam.modes (its stable
     form) and of its Gauss-Legendre rule; quad's error estimates are ~1e-14
     (docs/derivations/model.md, 3: 1.193336).
     """

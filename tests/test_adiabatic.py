@@ -1,4 +1,5 @@
-"""The adiabatic Floquet method (modal.adiabatic, docs/derivations/floquet_method.md) against
+"""The adiabatic Floquet method (modal.solvers.adiabatic, docs/derivations/floquet_method.md)
+against
 DOP853,
 the splitting method and its own exact structure.
 
@@ -17,13 +18,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from flapwing.modal.adiabatic import AdiabaticMethod, adiabatic_max_multipliers
-from flapwing.modal.conditions import FlightCondition, SolverSettings
-from flapwing.modal.damping import ModalDamping
+from flapwing.modal.definition.conditions import FlightCondition, SolverSettings
+from flapwing.modal.definition.damping import ModalDamping
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import max_multipliers
-from flapwing.modal.reference import reference_max_multiplier
-from flapwing.modal.stiffness import PeriodicStiffness
-from flapwing.modal.wing import baseline
+from flapwing.modal.solvers.adiabatic import AdiabaticMethod, adiabatic_max_multipliers
+from flapwing.modal.solvers.reference import reference_max_multiplier
+from flapwing.modal.solvers.stiffness import PeriodicStiffness
 
 EPS = 1e-5  # Eq. (43)
 RULE_TOLERANCE = 2e-5  # relative, on max|mu| (module docstring)
@@ -55,7 +56,7 @@ def _serial(method, steps, phi, s2, indices):
 # Theta = 120 deg: independent references (scipy's DOP853, not the splitting or adiabatic
 # kernels), computed once and copied into this table because a point of 12 + 10 modes takes
 # about 3 s: reference_max_multiplier(_stiffness(modes), FlightCondition(phi, s, 120.0)) of
-# modal.reference reproduces them. "thin": unstable mesh points whose two s-neighbours
+# modal.solvers.reference reproduces them. "thin": unstable mesh points whose two s-neighbours
 # (s +- 4/600) are stable, found on full 601-point columns of the splitting method; the
 # neighbours are listed with them.
 DOP853 = {
@@ -236,7 +237,7 @@ def test_a_point_with_every_mode_eliminated_is_neutral():
     # e^(-2 pi zeta). Also with the time-reversible path (Theta = 0), the MuJoCo chain (N = 20,
     # whole) and at s = 1000. At (180 deg, 50), 32 steps: omega_e = 58, one mode retained.
     from flapwing.mjcf.linear.reduced import chain_modes
-    from flapwing.modal.frame_stiffness import FrameRateStiffness
+    from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
 
     wing = baseline()
     chain = FrameRateStiffness(chain_modes(wing, 20).reduced(), wing.kinematics, 120.0)
@@ -270,7 +271,7 @@ def test_reduced_chain_through_both_methods():
     # reference is within 1e-13 of DOP853 at these points. The (150, 1.0) point also needs the
     # validity bump: at the rule's N = 32 an eliminated mode is too soft for the drive.
     from flapwing.mjcf.linear.reduced import chain_modes
-    from flapwing.modal.frame_stiffness import FrameRateStiffness
+    from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
 
     wing = baseline()
     reduced = chain_modes(wing, 20).reduced(modes=8, ritz_tolerance=1e-6)
@@ -294,8 +295,8 @@ def test_deep_points_are_refined_until_the_growth_converges():
     # so the check is on the measured value: 2e-5, 80 times the error of that comparison and a
     # fifth of the tolerance, so that a refinement stopping one doubling early fails it.
     from flapwing.mjcf.linear.reduced import chain_modes
-    from flapwing.modal.frame_form import magnus_monodromy
-    from flapwing.modal.frame_stiffness import FrameRateStiffness
+    from flapwing.modal.beam.frame_form import magnus_monodromy
+    from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
 
     wing, (phi, s, theta) = baseline(), (154.5, 1.0 / 30.0, 150.0)
     modes = chain_modes(wing, 20)
@@ -317,8 +318,8 @@ def test_refinement_that_reaches_its_cap_is_flagged(monkeypatch):
     # a strongly unstable point of the reduced chain (max|mu| ~ 9e5 at (120, 0.43)) whose
     # refinement may not double past its first step count: kept, with its steps negated
     from flapwing.mjcf.linear.reduced import chain_modes
-    from flapwing.modal import adiabatic
-    from flapwing.modal.frame_stiffness import FrameRateStiffness
+    from flapwing.modal.solvers import adiabatic
+    from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
 
     wing = baseline()
     reduced = chain_modes(wing, 20).reduced(modes=8, ritz_tolerance=1e-6)
@@ -332,7 +333,7 @@ def test_refinement_that_reaches_its_cap_is_flagged(monkeypatch):
 
 
 def test_modal_points_within_the_verified_range_keep_the_rule():
-    # Eq. (36) at 8 + 4 modes: the rule was verified up to max|mu| = 94 (modal.stiffness,
+    # Eq. (36) at 8 + 4 modes: the rule was verified up to max|mu| = 94 (modal.solvers.stiffness,
     # refine_above = 100), so an unstable point below it keeps the rule's steps (the
     # re-check of weak points aside: max|mu| = 7.08 here, above its band)
     stiffness = _stiffness((8, 4))
@@ -344,8 +345,8 @@ def test_modal_points_within_the_verified_range_keep_the_rule():
 
 
 def test_damping_matrix_is_refused_by_the_method_and_routed_to_splitting():
-    from flapwing.modal.damping import MatrixDamping
-    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.definition.damping import MatrixDamping
+    from flapwing.modal.definition.errors import ParameterError
 
     damping = MatrixDamping(((0.01, 0, 0), (0, 0.02, 0.005), (0, 0.005, 0.03)))
     stiffness = PeriodicStiffness(replace(baseline(), damping=damping), 120.0)
@@ -357,13 +358,13 @@ def test_damping_matrix_is_refused_by_the_method_and_routed_to_splitting():
 
 def test_predicted_refusals_reach_the_step_counts_of_the_bumps():
     # The refusal test lam_f >= kappa sum |B_fj| depends on the point, not on the steps, and
-    # the cutoff retains mode f iff lam_f <= omega_e^2 (modal.adiabatic_setup): the first
+    # the cutoff retains mode f iff lam_f <= omega_e^2 (modal.solvers.adiabatic_setup): the first
     # candidate whose cutoff retains every failing mode is the count the bumps climb to.
     # The reduced chain at N = 20 is refused at most points of moderate s under feathering
     # (a correction direction soft against the drive); points across s, both verdicts
     from flapwing.mjcf.linear.reduced import chain_modes
-    from flapwing.modal import adiabatic
-    from flapwing.modal.frame_stiffness import FrameRateStiffness
+    from flapwing.modal.solvers import adiabatic
+    from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
 
     wing = baseline()
     method = AdiabaticMethod(
@@ -394,7 +395,7 @@ def test_diagram_points_certainly_unresolved_keep_the_rule_value():
     # diagram: max|mu| 2.67 (below refine_above), 172 (refined, below the ceiling), 5.1e3 and
     # 4.2e11 (above it). Against the same stiffness without a ceiling: the first two to the
     # bit, the last two at the rule's steps and within the bound, all verdicts the same.
-    from flapwing.modal.resolution import (
+    from flapwing.modal.solvers.resolution import (
         CERTAINLY_UNRESOLVED,
         RESOLVED_MAX_MULTIPLIER,
         RULE_GROWTH_ERROR,

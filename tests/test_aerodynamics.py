@@ -13,13 +13,13 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
-from flapwing.modal.aero_coefficients import lift_drag, section_coefficients
-from flapwing.modal.aero_matrices import (
+from flapwing.modal.air.aero_coefficients import lift_drag, section_coefficients
+from flapwing.modal.air.aero_matrices import (
     aerodynamic_matrices,
     linearised_strip_loads,
     rigid_wing_forces,
 )
-from flapwing.modal.blade_element import (
+from flapwing.modal.air.blade_element import (
     LOAD_TERMS,
     Deformation,
     QuasiSteadyModel,
@@ -27,10 +27,10 @@ from flapwing.modal.blade_element import (
     section,
     strip_loads,
 )
-from flapwing.modal.config import load_wing_file
-from flapwing.modal.matrices import modal_system
-from flapwing.modal.medium import AIR
-from flapwing.modal.wing import baseline
+from flapwing.modal.beam.matrices import modal_system
+from flapwing.modal.definition.medium import AIR
+from flapwing.modal.definition.wing import baseline
+from flapwing.modal.wingfile.config import load_wing_file
 
 TAPERED = baseline(
     chord={"xi": [0.0, 1.0], "values": [0.3, 0.15]}, axis_offset=0.05, cg_offset=-0.05
@@ -170,7 +170,7 @@ def test_modal_matrices_are_the_projected_strip_derivatives():
     motion = rigid_motion(wing.kinematics, math.radians(140.0), math.radians(100.0), [0.7, 2.2])
     xi = np.linspace(0.0, 1.0, 4001)
     derivatives = linearised_strip_loads(model, 2.0, section(wing, model, xi), motion)
-    from flapwing.modal.modes import bending_modes, torsion_modes
+    from flapwing.modal.beam.modes import bending_modes, torsion_modes
     from scipy.integrate import simpson
 
     shapes = {"twist": torsion_modes(2, xi), "w": bending_modes(3, xi)}
@@ -264,7 +264,8 @@ def test_manduca_hovering_lift_against_its_weight():
     # Two wings of examples/manduca_sexta.toml at the moth's own hovering kinematics (Phi =
     # 120 deg, Theta = 110 deg, 25 Hz) in sea-level air against the weight of its 1.6 g.
     # The quasi-steady model is expected near weight support (hawkmoths need mean lift
-    # coefficients ~ 1-2; Willmott & Ellington 1997 II); the measured ratio is in docs/derivations/air.md.
+    # coefficients ~ 1-2; Willmott & Ellington 1997 II); the measured ratio is in
+    # docs/derivations/air.md.
     wing_file = load_wing_file("examples/manduca_sexta.toml")
     physical = wing_file.physical
     tau = 2 * math.pi * (np.arange(2048) + 0.5) / 2048

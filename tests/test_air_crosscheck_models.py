@@ -10,18 +10,18 @@ from flapwing.mjcf.air.still_modes import equivalent_damping as chain_equivalent
 from flapwing.mjcf.air.still_modes import still_modes
 from flapwing.mjcf.chain.fluid import FLAT_PLATE, ChainFluid
 from flapwing.mjcf.chain.model import build_chain
-from flapwing.modal.aero_coefficients import section_coefficients
-from flapwing.modal.aero_matrices import rigid_wing_forces
-from flapwing.modal.air_stiffness import AirCondition
-from flapwing.modal.blade_element import QuasiSteadyModel, rigid_motion
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.forced_response import inertial_forcing_vectors, periodic_response
-from flapwing.modal.medium import AIR, VACUUM
-from flapwing.modal.modes import bending_modes
-from flapwing.modal.physical import table2_physical
-from flapwing.modal.quadrature import span_quadrature
-from flapwing.modal.still_air_damping import equivalent_damping
-from flapwing.modal.wing import baseline
+from flapwing.modal.air.aero_coefficients import section_coefficients
+from flapwing.modal.air.aero_matrices import rigid_wing_forces
+from flapwing.modal.air.blade_element import QuasiSteadyModel, rigid_motion
+from flapwing.modal.air.forced_response import inertial_forcing_vectors, periodic_response
+from flapwing.modal.air.stiffness import AirCondition
+from flapwing.modal.air.still_air_damping import equivalent_damping
+from flapwing.modal.beam.modes import bending_modes
+from flapwing.modal.beam.quadrature import span_quadrature
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.medium import AIR, VACUUM
+from flapwing.modal.definition.wing import baseline
+from flapwing.modal.wingfile.physical import table2_physical
 
 # a section with the CG, the feathering axis and the plate's mid-chord on the EA: the first
 # bending mode is pure bending and both models load the strip at the same point

@@ -1,8 +1,9 @@
 """Floquet analysis in air: against DOP853, Liouville, the damped Mathieu equation, reductions.
 
-The reference is modal.air_reference: DOP853 at rtol = atol = 1e-11 on the paper-state system
+The reference is modal.air.reference: DOP853 at rtol = atol = 1e-11 on the paper-state system
 with the vacuum reference's K(tau), integrated piecewise between the kinks of the loads.
-Tolerances are the measured accuracy of the method at its default step counts (docs/derivations/air.md
+Tolerances are the measured accuracy of the method at its default step counts
+(docs/derivations/air.md
 section 4): 1e-4 relative on max|mu| at 2 + 1 and 4 + 2 modes, 1e-3 at 12 + 10, with equal
 verdicts.
 """
@@ -12,21 +13,21 @@ import math
 import numpy as np
 import pytest
 from flapwing.modal import FlightCondition, baseline, floquet
-from flapwing.modal.air_floquet import AirFloquetMethod, air_max_multipliers
-from flapwing.modal.air_reference import (
+from flapwing.modal.air.blade_element import QuasiSteadyModel
+from flapwing.modal.air.floquet import AirFloquetMethod, air_max_multipliers
+from flapwing.modal.air.reference import (
     air_reference_max_multiplier,
     air_reference_monodromy,
     air_state_matrix_function,
     kink_times,
 )
-from flapwing.modal.air_stiffness import AirCondition, AirStiffness
-from flapwing.modal.blade_element import QuasiSteadyModel
-from flapwing.modal.damping import MatrixDamping
+from flapwing.modal.air.stiffness import AirCondition, AirStiffness
+from flapwing.modal.definition.damping import MatrixDamping
+from flapwing.modal.definition.kinematics import HARMONIC, Kinematics, shape_from_coefficients
 from flapwing.modal.diagram import compute_diagram
 from flapwing.modal.floquet import _run_jobs
-from flapwing.modal.kinematics import HARMONIC, Kinematics, shape_from_coefficients
-from flapwing.modal.reference import reference_max_multiplier
-from flapwing.modal.stiffness import PeriodicStiffness
+from flapwing.modal.solvers.reference import reference_max_multiplier
+from flapwing.modal.solvers.stiffness import PeriodicStiffness
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
@@ -274,7 +275,8 @@ def test_damped_mathieu_transition_curves_of_an_aerodynamic_strip():
     # One bending mode broadside (Theta = 0) with translational drag only: the linearised drag
     # is c(tau) = c0 |sin tau| (the flap speed), no aerodynamic stiffness. Its mean 2 c0/pi
     # and its 2 tau harmonic -4 c0/(3 pi) in the multiple-scales solution of the damped
-    # Mathieu equation (docs/derivations/air.md section 4.4) give a = 1 +- sqrt(q^2 - (32/(9 pi^2)) c0^2)
+    # Mathieu equation (docs/derivations/air.md section 4.4) give a = 1 +- sqrt(q^2 - (32/(9 pi^2))
+    # c0^2)
     # to first order; checked as above (rho-hat = 0.05: c0 = 0.039, q = 0.060).
     model = QuasiSteadyModel(rotational=False, added_mass=False)
     stiffness, phi, a0, a2 = _single_mode(0.05, model)

@@ -10,9 +10,9 @@ import sys
 
 import numpy as np
 import pytest
-from flapwing.modal.air_stiffness import AirCondition
+from flapwing.modal.air.stiffness import AirCondition
+from flapwing.modal.definition.medium import AIR, HELIUM, WATER
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram, paper_axes
-from flapwing.modal.medium import AIR, HELIUM, WATER
 from flapwing.validation.paper.air import families, margins, mass_ratio
 from flapwing.validation.paper.air.wings import WINGS
 
@@ -90,7 +90,7 @@ def test_modal_margins_follow_the_diagram_lines_through_the_point():
 
 
 def test_stroke_averaged_damping_agrees_between_the_two_models():
-    # independent models of the same loads: the modal strip loads (modal.aero_matrices) and
+    # independent models of the same loads: the modal strip loads (modal.air.aero_matrices) and
     # the chain's plates (mjcf.air.continuous) at N = 8; first bending and first torsion, 2 %
     # (the chain's discretisation at N = 8 moves the still-air frequencies by < 0.3 %)
     point = margins.OperatingPoint.of(MANDUCA)

@@ -5,7 +5,7 @@ import sys
 from dataclasses import replace
 
 import pytest
-from flapwing.modal.physical import table2_physical
+from flapwing.modal.wingfile.physical import table2_physical
 from flapwing.validation.crosscheck.air.cases import (
     AirHeliumCase,
     air_cases,

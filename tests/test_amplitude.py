@@ -10,9 +10,9 @@ from dataclasses import replace
 import pytest
 from flapwing.mjcf.amplitude.envelope import multiplier_kind
 from flapwing.mjcf.amplitude.point import AmplitudeSettings, finite_amplitude
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.kinematics import Kinematics, shape_from_coefficients
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.kinematics import Kinematics, shape_from_coefficients
+from flapwing.modal.definition.wing import baseline
 from flapwing.validation.cli import main
 
 UNCOUPLED = baseline(cg_offset=0.0, centroid_offset=0.0)  # the bending-lag family alone
@@ -173,7 +173,7 @@ def test_the_chain_meets_multiple_scales_near_the_upper_edge():
     # (bisection of its continuous-time map to 2e-7) and g from the first mode's shape.
     # Measured +4.7 % (the chain's higher modes: +28 % at Phi = 180 deg, growing as Phi^2,
     # docs/derivations/finite_amplitude.md section 6); tolerance 10 %.
-    from flapwing.modal.mathieu_duffing import multiple_scales, single_mode_coefficients
+    from flapwing.modal.beam.mathieu_duffing import multiple_scales, single_mode_coefficients
 
     theory = multiple_scales(single_mode_coefficients(UNCOUPLED), 90.0)
     edge, ratio = 0.985084, 0.984

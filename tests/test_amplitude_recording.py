@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 from flapwing.mjcf.amplitude.point import AmplitudeSettings
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.validation.recording import entity_paths, read_scalars, read_text, timeline_values
 from flapwing.validation.recording.amplitude_recording import FRAMES_PER_PERIOD, record_amplitude
 

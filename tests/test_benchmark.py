@@ -90,9 +90,9 @@ def test_references_resume_from_the_output_folder(quick):
     # the same plan again: every reference is found in OUT/references_2_1.json
     from dataclasses import replace
 
+    from flapwing.modal.definition.wing import baseline
     from flapwing.modal.diagram import StabilityDiagram
-    from flapwing.modal.stiffness import PeriodicStiffness
-    from flapwing.modal.wing import baseline
+    from flapwing.modal.solvers.stiffness import PeriodicStiffness
     from flapwing.validation.benchmark.modal import QUICK, BenchmarkPlan, verdicts_against_dop853
 
     out = quick[0]
@@ -124,9 +124,9 @@ def test_references_are_reused_from_an_earlier_output_folder(quick, tmp_path):
     # refs_NW_NG.json was looked for, and "0 reused")
     from dataclasses import replace
 
+    from flapwing.modal.definition.wing import baseline
     from flapwing.modal.diagram import StabilityDiagram
-    from flapwing.modal.stiffness import PeriodicStiffness
-    from flapwing.modal.wing import baseline
+    from flapwing.modal.solvers.stiffness import PeriodicStiffness
     from flapwing.validation.benchmark.modal import QUICK, BenchmarkPlan, verdicts_against_dop853
 
     out = quick[0]

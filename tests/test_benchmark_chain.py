@@ -8,8 +8,8 @@ reference of another kind, is refused (exit 2, one line).
 
 import numpy as np
 import pytest
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.modal.diagram import StabilityDiagram
-from flapwing.modal.errors import ParameterError
 from flapwing.validation.benchmark.chain_diagram import compare_with_reference, load_reference
 from flapwing.validation.cli import main
 

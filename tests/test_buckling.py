@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.linear.buckling import chain_critical_load, load_points, load_stiffness
-from flapwing.modal.buckling import (
+from flapwing.modal.beam.buckling import (
     TEXTBOOK,
     coefficient_by_modes,
     critical_load,
@@ -24,9 +24,9 @@ from flapwing.modal.buckling import (
     load_moment,
     shooting_critical_load,
 )
-from flapwing.modal.quadrature import span_quadrature
-from flapwing.modal.section_lag import section_lag_couplings
-from flapwing.modal.wing import baseline
+from flapwing.modal.beam.quadrature import span_quadrature
+from flapwing.modal.beam.section_lag import section_lag_couplings
+from flapwing.modal.definition.wing import baseline
 from flapwing.validation.cli import main
 from flapwing.validation.crosscheck.buckling import extrapolate
 
@@ -50,7 +50,7 @@ def _chain_limit(wing, load, segments=QUICK, hinge_order="bend-twist"):
 
 def test_load_moment_is_the_tail_moment_and_the_linear_one_is_section_lags_W():
     # M(x) = int_x^1 f(x1) (x1 - x) dx1 (the closed forms against quadrature, to round-off),
-    # and for f = x it is the W weight of modal.section_lag on a uniform wing (m = 1): the
+    # and for f = x it is the W weight of modal.beam.section_lag on a uniform wing (m = 1): the
     # buckling coupling of the linear load IS the a_z coupling G[W] of the feathering case
     rule = span_quadrature()
     xi = rule.nodes
@@ -241,7 +241,7 @@ def test_textbook_value_only_for_a_uniform_beam():
     # uniform EI-hat = 2, GJ-hat = 8: the coefficient over sqrt(EI_0 GJ_0) is the textbook's
     # times sqrt(2 x 8) = 4, and the modal value follows it (12 + 12 modes, 0.5 %); a
     # tapered spar, and the linear load, have no textbook value
-    from flapwing.modal.buckling import textbook_value
+    from flapwing.modal.beam.buckling import textbook_value
 
     scaled = replace(SECTION, bending_stiffness=2.0, torsion_stiffness=8.0)
     assert textbook_value(scaled, "tip") == pytest.approx(4 * 4.013)

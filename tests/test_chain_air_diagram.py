@@ -14,8 +14,8 @@ from flapwing.mjcf.air.reduced import air_chain_basis, air_column
 from flapwing.mjcf.chain.fluid import ChainFluid
 from flapwing.mjcf.diagrams.air import COLUMN_STEPS, compute_air_chain_diagram
 from flapwing.mjcf.diagrams.ladder import extrapolate
-from flapwing.modal.air_floquet import RECHECK_BAND
-from flapwing.modal.wing import baseline
+from flapwing.modal.air.floquet import RECHECK_BAND
+from flapwing.modal.definition.wing import baseline
 from flapwing.validation.cli import main
 from flapwing.validation.paper import spot_checks
 

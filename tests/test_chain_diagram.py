@@ -13,12 +13,12 @@ from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.diagrams.ladder import compute_chain_diagram, extrapolate, resolved_points
 from flapwing.mjcf.estimators import chain_floquet
 from flapwing.mjcf.linear.reduced import RETAINED_MODES, chain_modes
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.beam.drive_terms import drive_terms
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.diagram import StabilityDiagram
-from flapwing.modal.drive_terms import drive_terms
-from flapwing.modal.extrapolation import richardson
-from flapwing.modal.frame_stiffness import FrameRateStiffness
-from flapwing.modal.wing import baseline
+from flapwing.modal.solvers.extrapolation import richardson
+from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
 from flapwing.validation.cli import main
 
 
@@ -104,7 +104,7 @@ def test_chain_diagram_extrapolates_each_point_and_resumes(tmp_path):
         limit = np.exp(max(0.0, richardson(list(column), 1.0)[0]))
         assert first.max_multiplier[index] == pytest.approx(limit, rel=1e-14)
     assert (by_segments > 1.0 + 1e-5).any() and (by_segments < 1.0 + 1e-10).any()  # both verdicts
-    # resolved: max|mu| <= 100 at every N (modal.resolution.RESOLVED_MAX_MULTIPLIER);
+    # resolved: max|mu| <= 100 at every N (modal.solvers.resolution.RESOLVED_MAX_MULTIPLIER);
     # s >= 0.7 is above every basis's reach (N = 40: s >= 0.158)
     resolved = first.arrays["resolved"]
     assert np.array_equal(resolved, (by_segments <= 100.0).all(axis=0))
@@ -356,7 +356,7 @@ def test_chain_diagram_completes_when_a_worker_is_killed_mid_run(tmp_path):
 
 def test_skipped_points_need_every_n_unstable_and_an_unstable_limit():
     # mjcf.linear.resolved.skipped_points on rule values built to sit on each side of its three
-    # conditions. The worst limit in N is modal.extrapolation.richardson's at its least
+    # conditions. The worst limit in N is modal.solvers.extrapolation.richardson's at its least
     # accepted order 0.3: sigma_last - EXTRAPOLATION_FACTOR (1 / (2^0.3 - 1) = 4.3263) times
     # the last drop, every sigma moved by RULE_GROWTH_ERROR (0.1) against the limit
     from flapwing.mjcf.linear.resolved import (
@@ -395,7 +395,7 @@ def test_skipped_points_need_every_n_unstable_and_an_unstable_limit():
 def test_staged_sweep_skips_only_points_it_can_settle(tmp_path):
     # the staged sweep (mjcf.diagrams.sweep; the default) against the uniform sweep, every
     # strongly unstable point refined: the same verdicts, the same resolved points and
-    # resolved values within 1e-4 (the refinement's own tolerance, modal.frame_stiffness).
+    # resolved values within 1e-4 (the refinement's own tolerance, modal.solvers.frame_stiffness).
     # The mesh reaches max|mu| > 1e10 at s = 0.1 (the basis reach is the synthetic test's:
     # at N <= 20 the basis is the whole chain)
     from flapwing.mjcf.diagrams.sweep import ChainShortcuts

@@ -4,16 +4,16 @@ import json
 
 import numpy as np
 import pytest
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.diagram import (
     StabilityDiagram,
     checkpoint_rows,
     compute_diagram,
     paper_axes,
 )
-from flapwing.modal.errors import ParameterError
 from flapwing.modal.floquet import floquet
-from flapwing.modal.wing import baseline
 
 
 @pytest.mark.concurrency

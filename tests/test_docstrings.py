@@ -141,7 +141,7 @@ def test_public_api_is_documented(module_name):
 
 def test_every_package_is_walked():
     assert {
-        "flapwing.modal.matrices",
+        "flapwing.modal.beam.matrices",
         "flapwing.mjcf.chain.model",
         "flapwing.validation.crosscheck.cases",
         "flapwing.validation.cli.options",

@@ -5,19 +5,19 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from flapwing.modal.conditions import FlightCondition, SolverSettings
-from flapwing.modal.damping import MatrixDamping, ModalDamping
-from flapwing.modal.floquet import floquet, max_multipliers
-from flapwing.modal.kinematics import (
+from flapwing.modal.beam.mathieu import single_mode_reduction
+from flapwing.modal.beam.matrices import modal_system
+from flapwing.modal.definition.conditions import FlightCondition, SolverSettings
+from flapwing.modal.definition.damping import MatrixDamping, ModalDamping
+from flapwing.modal.definition.kinematics import (
     Kinematics,
     rounded_square_shape,
     shape_from_coefficients,
 )
-from flapwing.modal.mathieu import single_mode_reduction
-from flapwing.modal.matrices import modal_system
-from flapwing.modal.reference import reference_monodromy
-from flapwing.modal.stiffness import PeriodicStiffness
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.wing import baseline
+from flapwing.modal.floquet import floquet, max_multipliers
+from flapwing.modal.solvers.reference import reference_monodromy
+from flapwing.modal.solvers.stiffness import PeriodicStiffness
 from scipy.ndimage import maximum_filter, minimum_filter
 
 EPS = 1e-5  # Eq. (43)
@@ -61,7 +61,8 @@ def test_single_mode_floquet_matches_strutt_diagram():
 
 
 def test_uncoupled_two_modes_are_two_mathieu_equations():
-    # e = e_A = 0, Theta = 0: bending and torsion decouple (Fig. 12a/b); union of two Strutt verdicts
+    # e = e_A = 0, Theta = 0: bending and torsion decouple (Fig. 12a/b); union of two Strutt
+    # verdicts
     wing = baseline(cg_offset=0.0, centroid_offset=0.0, bending_modes=1, torsion_modes=1)
     strokes, ratios = np.linspace(0, 180, 61), np.linspace(0, 4, 121)
     exact = single_mode_reduction(wing, "bending").unstable(
@@ -218,7 +219,7 @@ def test_sixth_order_convergence(damping):
 
 
 def test_flight_condition_rejects_bad_input():
-    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.definition.errors import ParameterError
 
     for bad in (
         dict(flap_stroke_deg=-1, cantilever_frequency_ratio=1),

@@ -31,9 +31,9 @@ def test_imports_point_only_downward(path):
 
 
 def test_every_folder_has_at_most_thirteen_modules():
-    # a flat folder of many modules stands in for the parts it should be split into; the
-    # subpackages of mjcf/ and validation/ stay under about a dozen each
-    folders = {p.parent for p in structure.modules() if structure.part_of(p) != "modal"}
+    # a flat folder of many modules stands in for the parts it should be split into; every
+    # subpackage stays under about a dozen
+    folders = {p.parent for p in structure.modules()}
     for folder in folders:
         assert len(list(folder.glob("*.py"))) <= 13, folder
 

@@ -4,16 +4,17 @@ import math
 
 import numpy as np
 import pytest
-from flapwing.modal import kernels
-from flapwing.modal.mathieu import characteristic_values, mathieu_unstable
-from flapwing.modal.splitting import schedule
-from flapwing.modal.stiffness import KernelTables
+from flapwing.modal.beam.mathieu import characteristic_values, mathieu_unstable
+from flapwing.modal.solvers import kernels
+from flapwing.modal.solvers.splitting import schedule
+from flapwing.modal.solvers.stiffness import KernelTables
 from scipy.integrate import solve_ivp
 
 
 def test_small_q_series():
     # Abramowitz & Stegun 20.2.25: a0 = -q^2/2 + 7q^4/128 - 29q^6/2304, a1 = 1 + q - q^2/8 - q^3/64,
-    # b1 = 1 - q - q^2/8 + q^3/64, b2 = 4 - q^2/12, a2 = 4 + 5q^2/12; truncation ~q^4 (~1e-4 at q = 0.1)
+    # b1 = 1 - q - q^2/8 + q^3/64, b2 = 4 - q^2/12, a2 = 4 + 5q^2/12; truncation ~q^4 (~1e-4 at q =
+    # 0.1)
     q = 0.1
     a, b = characteristic_values(q, 3)
     assert a[0] == pytest.approx(-(q**2) / 2 + 7 * q**4 / 128 - 29 * q**6 / 2304, abs=1e-9)

@@ -1,4 +1,4 @@
-"""The single-mode finite-amplitude theory (modal/mathieu_duffing.py,
+"""The single-mode finite-amplitude theory (modal/beam/mathieu_duffing.py,
 docs/derivations/finite_amplitude.md section 6): its coefficients, and multiple scales against
 the direct integration."""
 
@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 from flapwing.mjcf.amplitude.envelope import period_envelope
-from flapwing.modal.mathieu_duffing import (
+from flapwing.modal.beam.mathieu_duffing import (
     integrate_single_mode,
     mathieu_parameters,
     multiple_scales,
     single_mode_coefficients,
 )
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.wing import baseline
 
 PER = 32
 STROKE = 180.0  # the widest principal tongue of Fig. 8: q = 0.119
@@ -37,7 +37,7 @@ def test_the_linear_part_is_eqs_37_to_40(coefficients):
 def test_the_nonlinear_coefficients_against_a_fine_trapezoid(coefficients):
     # the same integrals on 200,001 points by the trapezoid rule and cumulative trapezoids
     # (error ~1e-10 at this spacing), from the mode shape alone: an independent quadrature
-    from flapwing.modal.modes import bending_mode
+    from flapwing.modal.beam.modes import bending_mode
     from scipy.integrate import cumulative_trapezoid
 
     x = np.linspace(0.0, 1.0, 200_001)

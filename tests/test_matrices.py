@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from flapwing.modal.matrices import TERM_NAMES, modal_matrices, modal_system
-from flapwing.modal.modes import bending_mode, cantilever_root, torsion_mode
-from flapwing.modal.wing import baseline
+from flapwing.modal.beam.matrices import TERM_NAMES, modal_matrices, modal_system
+from flapwing.modal.beam.modes import bending_mode, cantilever_root, torsion_mode
+from flapwing.modal.definition.wing import baseline
 from scipy.integrate import quad
 
 

@@ -3,8 +3,8 @@
 import math
 
 import pytest
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.medium import (
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.medium import (
     AIR,
     HELIUM,
     VACUUM,

@@ -20,8 +20,8 @@ from flapwing.mjcf.chain.fluid import (
     strip_added_mass,
 )
 from flapwing.mjcf.chain.model import build_chain
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import baseline
 
 SPAN, CHORD, MASS, THICKNESS = 0.05, 0.02, 40e-6, 1e-4  # m, m, kg, m
 EDGE_INERTIA = MASS * CHORD**2 / 3.0  # the plate about its hinge edge

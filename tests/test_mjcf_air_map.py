@@ -20,13 +20,13 @@ from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.chain.motion import PrescribedMotion
 from flapwing.mjcf.estimators import chain_floquet
 from flapwing.mjcf.linear.continuous import continuous_model, continuous_monodromy, state_jacobians
-from flapwing.modal.blade_element import QuasiSteadyModel
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.config import load_wing
-from flapwing.modal.damping import UNDAMPED
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.frame_form import DriveState, drive_states
-from flapwing.modal.wing import baseline
+from flapwing.modal.air.blade_element import QuasiSteadyModel
+from flapwing.modal.beam.frame_form import DriveState, drive_states
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.damping import UNDAMPED
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import baseline
+from flapwing.modal.wingfile.config import load_wing
 from scipy.integrate import solve_ivp
 
 DENSITY = 3.9

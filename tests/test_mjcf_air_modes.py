@@ -21,12 +21,12 @@ from flapwing.mjcf.air.still_modes import (
 )
 from flapwing.mjcf.chain.fluid import ChainFluid
 from flapwing.mjcf.chain.model import build_chain, with_timestep
-from flapwing.modal.blade_element import QuasiSteadyModel
-from flapwing.modal.config import load_wing_file
-from flapwing.modal.medium import AIR as AIR_MEDIUM
-from flapwing.modal.medium import HELIUM, VACUUM
-from flapwing.modal.still_air import still_air_modes
-from flapwing.modal.wing import baseline
+from flapwing.modal.air.blade_element import QuasiSteadyModel
+from flapwing.modal.air.still_air import still_air_modes
+from flapwing.modal.definition.medium import AIR as AIR_MEDIUM
+from flapwing.modal.definition.medium import HELIUM, VACUUM
+from flapwing.modal.definition.wing import baseline
+from flapwing.modal.wingfile.config import load_wing_file
 
 AIR = ChainFluid(3.918)
 HALF_CHORD = 0.125  # Table 2: c = R/4
@@ -140,7 +140,7 @@ def test_physical_wing_modes_in_hertz():
 def test_chain_and_modal_still_air_modes_agree(medium):
     # the shared cross-check: the first bending and torsion modes of Table 2 at its physical
     # size, the chain (N = 20, MuJoCo's plates with the strip-theory added mass) against the
-    # modal model (12 + 10 modes, the blade-element added mass, modal.still_air) on the same
+    # modal model (12 + 10 modes, the blade-element added mass, modal.air.still_air) on the same
     # plate (leading edge 0.21c ahead of the EA): 2e-4 allowed (measured 1.1e-4 torsion in air,
     # the chain's O(1/N^2); 2.7e-5 at N = 40); the target is 1 %
     physical = replace(

@@ -12,8 +12,8 @@ from flapwing.mjcf.air.reduced import air_chain_basis, air_column
 from flapwing.mjcf.chain.fluid import ChainFluid
 from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.linear.continuous import DEFAULT_MAGNUS_STEPS as STEPS
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import baseline
 
 AIR = ChainFluid(3.918)  # Table 2 at its physical size in air
 KINEMATICS = baseline().kinematics

@@ -9,10 +9,10 @@ import scipy.linalg
 from flapwing.mjcf.chain.calibration import block_frequencies
 from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.linear.rotating import rotating_frequencies
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.matrices import modal_matrices
-from flapwing.modal.modes import cantilever_root
-from flapwing.modal.wing import baseline
+from flapwing.modal.beam.matrices import modal_matrices
+from flapwing.modal.beam.modes import cantilever_root
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import baseline
 
 UNCOUPLED = dict(cg_offset=0.0, centroid_offset=0.0)
 

@@ -6,10 +6,10 @@ from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.chain.motion import PrescribedMotion
 from flapwing.mjcf.linear import continuous
 from flapwing.mjcf.linear.stepped import linearized_monodromy
-from flapwing.modal import frame_form
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.beam import frame_form
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import floquet
-from flapwing.modal.wing import baseline
 
 BENDING_LAG = baseline(
     cg_offset=0.0, centroid_offset=0.0

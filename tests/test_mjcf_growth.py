@@ -10,9 +10,9 @@ from flapwing.mjcf.chain.rollouts import SimulationDiverged, run_rollouts
 from flapwing.mjcf.estimators import stepping_chain
 from flapwing.mjcf.linear.stepped import linearized_monodromy
 from flapwing.mjcf.linear.subspace import rollout_growth
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import floquet
-from flapwing.modal.wing import baseline
 
 BENDING_LAG = baseline(
     cg_offset=0.0, centroid_offset=0.0

@@ -4,13 +4,13 @@ import math
 
 import numpy as np
 import pytest
-from flapwing.modal.modes import (
+from flapwing.modal.beam.modes import (
     bending_mode,
     bending_modes,
     cantilever_root,
     torsion_modes,
 )
-from flapwing.modal.quadrature import span_quadrature
+from flapwing.modal.beam.quadrature import span_quadrature
 
 # Roots of 1 + cos(b) cosh(b) = 0, Blevins, "Formulas for natural frequency and mode
 # shape", Table 8-1 (clamped-free): 1.87510407, 4.69409113, 7.85475744, 10.99554073, 14.13716839.

@@ -161,8 +161,8 @@ def test_stepped_points_alternate_moderately_unstable_and_stable():
 
 
 def test_flier_boxes_on_the_121_mesh():
+    from flapwing.modal.definition.fliers import TABLE_1
     from flapwing.modal.diagram import paper_axes
-    from flapwing.modal.fliers import TABLE_1
 
     strokes, ratios = paper_axes(121)  # 1.5 deg and 1/30 apart
     boxes = {f.name: flier_check.flier_box(f, strokes, ratios) for f in TABLE_1}
@@ -175,7 +175,7 @@ def test_flier_boxes_on_the_121_mesh():
 
 @pytest.mark.concurrency
 def test_spot_check_sweep_resumes_bit_identically(tmp_path):
-    from flapwing.modal.wing import baseline
+    from flapwing.modal.definition.wing import baseline
 
     strokes, ratios = np.linspace(0, 180, 5), np.linspace(0, 4, 5)
     plan = spot_checks.SpotPlan((3, 2, 1), 0, seed=1)
@@ -264,8 +264,8 @@ def test_reduced_chain_within_the_truncation_tolerance_at_real_points():
     # section 2).
     # The reduced value is the chain diagram's own (the sweep kernel on the reduced system).
     from flapwing.mjcf.estimators import chain_floquet
-    from flapwing.modal.conditions import FlightCondition
-    from flapwing.modal.wing import baseline
+    from flapwing.modal.definition.conditions import FlightCondition
+    from flapwing.modal.definition.wing import baseline
 
     wing = baseline()
     for phi, ratio in ((150.0, 0.85), (150.0, 1.3), (120.0, 1.1), (60.0, 2.1), (90.0, 3.0)):

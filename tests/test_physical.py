@@ -13,13 +13,13 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
-from flapwing.modal.config import load_wing, load_wing_file, wing_file_from_mapping
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.matrices import modal_matrices, modal_system
-from flapwing.modal.medium import AIR, HELIUM, VACUUM, WATER, Medium
-from flapwing.modal.modes import bending_modes, cantilever_root, torsion_modes
-from flapwing.modal.physical import PhysicalWing
-from flapwing.modal.wing import baseline
+from flapwing.modal.beam.matrices import modal_matrices, modal_system
+from flapwing.modal.beam.modes import bending_modes, cantilever_root, torsion_modes
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.medium import AIR, HELIUM, VACUUM, WATER, Medium
+from flapwing.modal.definition.wing import baseline
+from flapwing.modal.wingfile.config import load_wing, load_wing_file, wing_file_from_mapping
+from flapwing.modal.wingfile.physical import PhysicalWing
 
 EXAMPLES = "examples"
 
@@ -282,7 +282,7 @@ def test_uniform_wing_frequency_is_the_cantilever_formula():
 
 
 def test_table2_physical_function_is_the_example_file():
-    from flapwing.modal.physical import table2_physical
+    from flapwing.modal.wingfile.physical import table2_physical
 
     from_file = load_wing_file(f"{EXAMPLES}/table2_physical.toml").physical
     built = table2_physical()

@@ -8,9 +8,9 @@ import sys
 
 import numpy as np
 import pytest
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import floquet
-from flapwing.modal.wing import baseline
 from flapwing.validation.crosscheck.cases import named_cases
 from flapwing.validation.crosscheck.recordings import record_case, shown_models
 from flapwing.validation.recording import (

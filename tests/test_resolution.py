@@ -1,6 +1,7 @@
 """Single points say what the diagrams say: refinement, the resolved flag, strict JSON.
 
-The rule (modal.resolution): max|mu| above RESOLVED_MAX_MULTIPLIER = 100 is not a number of the
+The rule (modal.solvers.resolution): max|mu| above RESOLVED_MAX_MULTIPLIER = 100 is not a number of
+the
 wing (it grows with the mode count and with N: docs/derivations/where_the_paper_is_wrong.md, section
 2),
 and a refinement that stopped at its cap is not converged. Diagrams carry the mask
@@ -14,10 +15,12 @@ import numpy as np
 import pytest
 from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.linear import continuous
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.diagram import compute_diagram
 from flapwing.modal.floquet import floquet
-from flapwing.modal.resolution import (
+from flapwing.modal.response import tip_response
+from flapwing.modal.solvers.resolution import (
     BELOW_BASIS_REACH,
     GROWTH_ABOVE_LIMIT,
     REFINEMENT_NOT_CONVERGED,
@@ -25,8 +28,6 @@ from flapwing.modal.resolution import (
     point_resolution,
     resolved_values,
 )
-from flapwing.modal.response import tip_response
-from flapwing.modal.wing import baseline
 from flapwing.validation.cli import main
 
 floquet_module = importlib.import_module("flapwing.modal.floquet")  # the package re-exports floquet

@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.damping import ModalDamping
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.reference import state_matrix_function
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.damping import ModalDamping
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.response import initial_state, tip_response
-from flapwing.modal.stiffness import PeriodicStiffness
-from flapwing.modal.wing import baseline
+from flapwing.modal.solvers.reference import state_matrix_function
+from flapwing.modal.solvers.stiffness import PeriodicStiffness
 from scipy.integrate import solve_ivp
 
 

@@ -1,19 +1,19 @@
-"""Section-rigid lag kinematics (modal.section_lag) and the attribution that found them."""
+"""Section-rigid lag kinematics (modal.beam.section_lag) and the attribution that found them."""
 
 from dataclasses import replace
 
 import numpy as np
 import pytest
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.beam.frame_form import modal_frame_system
+from flapwing.modal.beam.modes import bending_modes, torsion_modes
+from flapwing.modal.beam.quadrature import span_quadrature
+from flapwing.modal.beam.section_lag import section_lag_couplings
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import floquet
-from flapwing.modal.frame_form import modal_frame_system
-from flapwing.modal.modes import bending_modes, torsion_modes
-from flapwing.modal.quadrature import span_quadrature
-from flapwing.modal.reference import reference_max_multiplier
-from flapwing.modal.section_lag import section_lag_couplings
-from flapwing.modal.stiffness import PeriodicStiffness
-from flapwing.modal.wing import baseline
+from flapwing.modal.solvers.reference import reference_max_multiplier
+from flapwing.modal.solvers.stiffness import PeriodicStiffness
 from flapwing.validation.crosscheck.attribution import attribute, projected_differences
 from flapwing.validation.crosscheck.cases import named_cases
 
@@ -63,7 +63,8 @@ def test_section_kinematics_change_nothing_without_feathering():
 
 
 def test_fast_solver_integrates_the_section_terms():
-    # the splitting solver against DOP853 (rtol 1e-10) on the section-rigid model: 11.7696 (12+10 modes)
+    # the splitting solver against DOP853 (rtol 1e-10) on the section-rigid model: 11.7696 (12+10
+    # modes)
     wing = baseline(area_gyration2=0.0, bending_modes=6, torsion_modes=4, lag_kinematics="section")
     fast = floquet(wing, FEATHERING).max_multiplier
     assert fast == pytest.approx(

@@ -4,10 +4,10 @@ import json
 import math
 
 import pytest
-from flapwing.modal.damping import ModalDamping
-from flapwing.modal.medium import AIR, HELIUM, VACUUM, WATER
-from flapwing.modal.physical import PhysicalWing, table2_physical
-from flapwing.modal.still_air import still_air_modes
+from flapwing.modal.air.still_air import still_air_modes
+from flapwing.modal.definition.damping import ModalDamping
+from flapwing.modal.definition.medium import AIR, HELIUM, VACUUM, WATER
+from flapwing.modal.wingfile.physical import PhysicalWing, table2_physical
 from flapwing.validation.cli import main
 
 UNIFORM = dict(
@@ -25,7 +25,8 @@ UNIFORM = dict(
 
 @pytest.mark.parametrize("medium", [AIR, HELIUM, WATER])
 def test_bending_frequencies_drop_as_strip_theory(medium):
-    # uniform wing, bending only: 1/sqrt(1 + rho pi c^2/(4 m)) for every mode (docs/derivations/air.md 3.3)
+    # uniform wing, bending only: 1/sqrt(1 + rho pi c^2/(4 m)) for every mode
+    # (docs/derivations/air.md 3.3)
     wing = PhysicalWing(**UNIFORM, bending_modes=3, torsion_modes=0)
     vacuum = still_air_modes(wing, VACUUM)
     fluid = still_air_modes(wing, medium)

@@ -1,4 +1,4 @@
-"""Kernel tables streamed in pieces: the same numbers, bounded memory (modal.stiffness).
+"""Kernel tables streamed in pieces: the same numbers, bounded memory (modal.solvers.stiffness).
 
 The tables hold n x n matrices per kick; at 24 + 24 modes and s = 4 a single point's
 schedule is 11 GB, so large schedules go through ``table_pieces``. Streaming changes only
@@ -10,15 +10,15 @@ import importlib
 
 import numpy as np
 import pytest
-from flapwing.modal.conditions import FlightCondition, SolverSettings
-from flapwing.modal.damping import MatrixDamping
+from flapwing.modal.definition.conditions import FlightCondition, SolverSettings
+from flapwing.modal.definition.damping import MatrixDamping
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import floquet, max_multipliers
-from flapwing.modal.stiffness import PeriodicStiffness
-from flapwing.modal.wing import baseline
+from flapwing.modal.solvers.stiffness import PeriodicStiffness
 
 # the modules, not the functions modal/__init__ exports under the same names
 floquet_module = importlib.import_module("flapwing.modal.floquet")
-stiffness_module = importlib.import_module("flapwing.modal.stiffness")
+stiffness_module = importlib.import_module("flapwing.modal.solvers.stiffness")
 SPLITTING = SolverSettings(method="splitting")
 DAMPING = MatrixDamping(((0.01, 0, 0), (0, 0.02, 0.005), (0, 0.005, 0.03)))
 

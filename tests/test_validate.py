@@ -4,7 +4,7 @@ import subprocess
 import sys
 
 import pytest
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.validation.crosscheck.cases import load_cases, named_cases
 from flapwing.validation.crosscheck.chain_points import chain_multiplier, work_items
 from flapwing.validation.runs.sweep import ResultStore, WorkItem, run_sweep
@@ -95,7 +95,7 @@ def test_other_settings_never_reuse_stored_chain_values():
     # carries a digest of the inputs, so no stored value of the old wing is picked up
     from dataclasses import replace
 
-    from flapwing.modal.wing import baseline
+    from flapwing.modal.definition.wing import baseline
 
     case = named_cases()["bending-lag"]
     edited = replace(case, chain_wing=baseline(cg_offset=0.0, centroid_offset=0.0, chord=0.2))
@@ -120,7 +120,8 @@ def test_dask_localcluster_path_runs_real_chain_points(tmp_path):
     assert results[items[0].key]["value"] == pytest.approx(
         local, rel=1e-12
     )  # same numbers on the cluster
-    # N = 4, 6 (continuous time), MuJoCo's time-stepped map at N = 4 for three steps, and the rollout fit
+    # N = 4, 6 (continuous time), MuJoCo's time-stepped map at N = 4 for three steps, and the
+    # rollout fit
     assert len(results) == len(items) == 6 and all("value" in r for r in results.values())
 
 

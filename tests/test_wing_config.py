@@ -4,11 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from flapwing.modal.config import load_wing, wing_from_mapping
-from flapwing.modal.damping import MatrixDamping, ModalDamping
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.kinematics import HARMONIC
-from flapwing.modal.wing import baseline
+from flapwing.modal.definition.damping import MatrixDamping, ModalDamping
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.kinematics import HARMONIC
+from flapwing.modal.definition.wing import baseline
+from flapwing.modal.wingfile.config import load_wing, wing_from_mapping
 
 BASELINE_TOML = """
 [wing]                        # Table 2 defaults; offsets in chords, + = ahead of the EA
@@ -111,7 +111,7 @@ def test_callable_that_fails_is_reported():
 def test_singular_mass_matrix_is_reported():
     # k_m^2 = e^2 exactly with one torsion and one bending mode of the same shape family is
     # allowed by the pointwise check, but modes can still align: Cholesky catches it
-    from flapwing.modal.matrices import modal_system
+    from flapwing.modal.beam.matrices import modal_system
 
     wing = baseline(mass_gyration2=0.0, cg_offset=0.0)
     with pytest.raises(ParameterError, match="not positive definite"):
@@ -123,10 +123,10 @@ def test_hawkmoth_example_runs_and_matches_reference():
     from pathlib import Path
 
     import numpy as np
-    from flapwing.modal.conditions import FlightCondition
+    from flapwing.modal.definition.conditions import FlightCondition
     from flapwing.modal.floquet import floquet
-    from flapwing.modal.reference import reference_max_multiplier
-    from flapwing.modal.stiffness import PeriodicStiffness
+    from flapwing.modal.solvers.reference import reference_max_multiplier
+    from flapwing.modal.solvers.stiffness import PeriodicStiffness
 
     wing = load_wing(Path(__file__).parent.parent / "examples" / "hawkmoth.toml")
     condition = FlightCondition(120.0, 1.3, 120.0)

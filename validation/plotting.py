@@ -10,8 +10,8 @@ from __future__ import annotations
 import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
+from flapwing.modal.definition.fliers import TABLE_1
 from flapwing.modal.diagram import StabilityDiagram
-from flapwing.modal.fliers import TABLE_1
 from flapwing.modal.response import TimeResponse
 
 __all__ = [

@@ -18,6 +18,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 # bottom to top; a part may import parts of lower layers only
 LAYERS = (
+    ("modal.definition",),
+    ("modal.beam",),
+    ("modal.wingfile", "modal.solvers"),
+    ("modal.air",),
     ("modal",),
     ("mjcf.chain",),
     ("mjcf.linear",),

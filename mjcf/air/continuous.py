@@ -37,16 +37,16 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 import scipy.linalg
-from flapwing.modal import quantities as qty
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.errors import SimulationDiverged
-from flapwing.modal.frame_form import (
+from flapwing.modal.beam.frame_form import (
     DEFAULT_MAGNUS_STEPS,
     DriveState,
     FrameRateSystem,
     drive_states,
 )
-from flapwing.modal.kinematics import Kinematics
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.errors import SimulationDiverged
+from flapwing.modal.definition.kinematics import Kinematics
 from threadpoolctl import threadpool_limits
 
 from ..chain.fluid import plate_geoms
@@ -66,7 +66,7 @@ from .added_mass import AddedMassReaction
 from .plate_forces import CirculatoryLinearisation
 from .plate_law import plate_law
 
-# two-point Gauss nodes of the fourth-order Magnus method (modal.frame_form)
+# two-point Gauss nodes of the fourth-order Magnus method (modal.beam.frame_form)
 GAUSS_NODES = (0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0)
 
 
@@ -330,7 +330,7 @@ def magnus_transition(matrices: np.ndarray, span: float) -> np.ndarray:
     """Fourth-order Magnus transition over [0, span] from A at consecutive Gauss-node pairs.
 
     Omega = h/2 (A1 + A2) + sqrt(3) h^2/12 [A2, A1] per step, the step exp(Omega), as
-    modal.frame_form.magnus_monodromy.
+    modal.beam.frame_form.magnus_monodromy.
 
     Parameters
     ----------

@@ -4,7 +4,7 @@ MuJoCo's ellipsoid model puts its blunt drag along -v with the full plate area a
 of attack, so a feathered plate carries a chordwise force a flat plate does not have
 (docs/derivations/air_chain.md section 1: chordwise coefficient 2.22 at 30 deg against 0.05
 in the fits of Dickinson, Lehmann & Sane 1999, whose resultant is nearly normal to the chord).
-A chain in a fluid with a :class:`~flapwing.modal.blade_element.QuasiSteadyModel` law keeps
+A chain in a fluid with a :class:`~flapwing.modal.air.blade_element.QuasiSteadyModel` law keeps
 MuJoCo's added mass (its Kirchhoff terms, with the reaction of mjcf.air.added_mass) and applies,
 plate by plate, the loads of docs/derivations/air.md section 2 instead of MuJoCo's drag and
 lift, from the plate's own 6D velocity (omega, v) in its axes (x span, y chord towards the
@@ -13,8 +13,8 @@ leading edge, z normal) at its centre, the mid-chord:
 * the chordwise velocity u_t = v_y, the normal velocity of the reference point (the section's
   feathering-axis point, eta_r - eta_mid ahead of the centre) u_n = v_z + omega_x (eta_r -
   eta_mid) and Omega = omega_x give the translational and rotational loads
-  (modal.blade_element.circulatory_loads) at the centre of pressure;
-* the rotational damping (modal.blade_element.rotational_damping_loads) about the reference
+  (modal.air.blade_element.circulatory_loads) at the centre of pressure;
+* the rotational damping (modal.air.blade_element.rotational_damping_loads) about the reference
   point;
 * the Munk moment correction +m_a u_t v_(3/4), m_a = rho pi b^2 L: MuJoCo's Kirchhoff terms
   hold the acyclic flow's Munk moment -m_a u_t v_mid, of which the Kutta condition moves
@@ -33,7 +33,7 @@ import math
 
 import mujoco
 import numpy as np
-from flapwing.modal.blade_element import (
+from flapwing.modal.air.blade_element import (
     QuasiSteadyModel,
     circulatory_loads,
     rotational_damping_loads,
@@ -120,7 +120,7 @@ class PlateLaw:
 
         The loads have kinks where u_t or u_n changes sign (broadside and edge-on); there the
         central difference is the mean of the two one-sided derivatives, the plate's
-        symmetric value that the modal model takes too (modal.aero_coefficients).
+        symmetric value that the modal model takes too (modal.air.aero_coefficients).
 
         Parameters
         ----------

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS, FrameRateSystem, drive_states
-from flapwing.modal.kinematics import Kinematics
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.beam.frame_form import DEFAULT_MAGNUS_STEPS, FrameRateSystem, drive_states
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.kinematics import Kinematics
+from flapwing.modal.definition.wing import WingDefinition
 
 from ..chain.fluid import ChainFluid
 from ..chain.model import BEND_TWIST, ChainModel, build_chain

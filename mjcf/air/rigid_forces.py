@@ -9,7 +9,7 @@ The acceleration reaction MuJoCo leaves out, -M_A dV/dt with dV/dt = B qacc + (t
 terms of mjcf.air.plate_kinematics), is added as mjcf.air.added_mass supplies it in time-stepped
 runs. Each plate's force is turned into the world frame and summed: lift along the flap axis
 (world z = k_0), drag against the stroke, -sign(phi*) times the component along the hub's
-j_phi, the definitions of modal.aero_matrices.rigid_wing_forces. Units: the chain's
+j_phi, the definitions of modal.air.aero_matrices.rigid_wing_forces. Units: the chain's
 realisation (R = m_0 = omega = 1), forces over m_0 omega^2 R^2.
 
 Each term can be kept alone, so that a difference from the blade-element model can be
@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.kinematics import Kinematics
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.kinematics import Kinematics
+from flapwing.modal.definition.wing import WingDefinition
 
 from ..chain.fluid import ChainFluid, plate_geoms
 from ..chain.model import build_chain

@@ -31,7 +31,7 @@ import math
 import mujoco
 import numpy as np
 import scipy.linalg
-from flapwing.modal.errors import SimulationDiverged
+from flapwing.modal.definition.errors import SimulationDiverged
 
 from ..chain import messages
 from ..chain.motion import PrescribedMotion

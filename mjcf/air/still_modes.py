@@ -10,7 +10,7 @@ linear damping that dissipates the same energy over a
 cycle of a given amplitude (harmonic balance), the number a free-decay measurement reports.
 
 Frequencies are over the vacuum first bending frequency omega_w1 (the chain is calibrated at
-s = 1); times the wing's f_w1 in Hz they are physical (modal.physical).
+s = 1); times the wing's f_w1 in Hz they are physical (modal.wingfile.physical).
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 import scipy.linalg
-from flapwing.modal.frame_form import DriveState
-from flapwing.modal.medium import Medium
-from flapwing.modal.physical import PhysicalWing
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.beam.frame_form import DriveState
+from flapwing.modal.definition.medium import Medium
+from flapwing.modal.definition.wing import WingDefinition
+from flapwing.modal.wingfile.physical import PhysicalWing
 
 from ..chain.fluid import ChainFluid
 from ..chain.model import BEND_TWIST, ChainModel, build_chain
@@ -285,7 +285,7 @@ def physical_still_modes(
     -------
     list of StillMode
         Frequencies are the chain's omega_k/omega_w1 times the wing's f_w1 (the chain is
-        calibrated to the wing's own first bending frequency, modal.physical).
+        calibrated to the wing's own first bending frequency, modal.wingfile.physical).
     """
     fluid = None if medium.is_vacuum else ChainFluid(physical.density_ratio(medium))
     modes = still_modes(physical.wing(), fluid, segments, hinge_order)[:count]

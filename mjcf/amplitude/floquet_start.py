@@ -20,15 +20,15 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition
-from flapwing.modal.frame_form import (
+from flapwing.modal.beam.frame_form import (
     DEFAULT_MAGNUS_STEPS,
     FrameRateSystem,
     drive_states,
     magnus_monodromy,
     magnus_trajectory,
 )
-from flapwing.modal.kinematics import Kinematics
+from flapwing.modal.definition.conditions import INSTABILITY_EPSILON, FlightCondition
+from flapwing.modal.definition.kinematics import Kinematics
 
 from ..chain.deflection import linear_tip_deflection
 from ..chain.model import ChainModel

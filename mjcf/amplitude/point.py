@@ -18,11 +18,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from flapwing.modal import quantities as qty
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.beam.frame_form import DEFAULT_MAGNUS_STEPS
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import WingDefinition
 from threadpoolctl import threadpool_limits
 
 from ..chain.damping import damping_ratio_to_beta, require_undamped

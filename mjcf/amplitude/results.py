@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.medium import VACUUM
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.medium import VACUUM
 
 from .energy import EnergyBalance
 from .envelope import ResponsePeriod, multiplier_kind

@@ -19,9 +19,9 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.errors import SimulationDiverged
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.errors import SimulationDiverged
+from flapwing.modal.definition.wing import WingDefinition
 from threadpoolctl import threadpool_limits
 
 from ..linear.continuous import identify
@@ -150,8 +150,9 @@ def _run_fields(run: dict, floquet: float) -> dict:
     )
     fields = {name: run[name] for name in names}
     fitted = run["linear_growth_per_period"]
-    # the run's linear phase is MuJoCo's stepped map: a mode its step does not resolve
-    # (the chain's high modes, h omega ~ 1) can grow in the continuous map and not here
+    # fitted on the tip deflection: a start whose twist dominates leaves the linear range in
+    # twist while its tip is still small, and the fit misses (docs/derivations/
+    # finite_amplitude.md, section 4; MuJoCo's stepped map itself agrees with the continuous)
     fields["linear_growth_matches"] = (
         None if fitted is None else abs(fitted - floquet) <= MATCH * floquet
     )

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from flapwing.modal.errors import SimulationDiverged
+from flapwing.modal.definition.errors import SimulationDiverged
 
 from ..chain.deflection import measure
 from ..chain.motion import PrescribedMotion

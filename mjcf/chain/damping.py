@@ -15,11 +15,11 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from flapwing.modal import quantities as qty
-from flapwing.modal.damping import MatrixDamping, ModalDamping
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.matrices import modal_system
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.beam.matrices import modal_system
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.damping import MatrixDamping, ModalDamping
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import WingDefinition
 
 
 def damping_ratio_to_beta(zeta: float, ratio: float) -> float:

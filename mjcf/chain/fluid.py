@@ -41,10 +41,10 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from flapwing.modal import quantities as qty
-from flapwing.modal.blade_element import NORBERG_LEADING_EDGE, QuasiSteadyModel
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.air.blade_element import NORBERG_LEADING_EDGE, QuasiSteadyModel
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import WingDefinition
 
 THICKNESS_RATIO = 0.01  # t/c of the plates: the thin-plate limit, alpha >> t/c in flight
 PLATE_PREFIX = "plate_"
@@ -130,7 +130,7 @@ class ChainFluid:
         The plates' leading edge ahead of the EA, in chords, in [0, 1]: the mid-chord is
         (leading_edge - 1/2) c ahead of the EA. None (default): the law's, a
         QuasiSteadyModel's ``leading_edge`` (so that both models load the same plate), else
-        Norberg's 0.21 (modal.blade_element). A number must equal a QuasiSteadyModel
+        Norberg's 0.21 (modal.air.blade_element). A number must equal a QuasiSteadyModel
         law's. "centroid" (MuJoCo's law only): the mid-chord at the wing's own area
         centroid, e_A c ahead of the EA.
 

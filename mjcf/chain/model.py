@@ -28,9 +28,9 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import WingDefinition
 
 from . import calibration
 from .fluid import (

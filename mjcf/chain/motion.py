@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.kinematics import Kinematics
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.kinematics import Kinematics
 
 from .model import ChainModel
 

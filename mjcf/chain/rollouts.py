@@ -20,7 +20,7 @@ import os
 
 import mujoco
 import numpy as np
-from flapwing.modal.errors import SimulationDiverged
+from flapwing.modal.definition.errors import SimulationDiverged
 from mujoco import rollout
 
 from . import messages

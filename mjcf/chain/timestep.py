@@ -18,8 +18,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
 
 DEFAULT_H_OMEGA_MAX = 1.5
 EULER_LIMIT = 2.0  # h omega_max of the undamped oscillator under symplectic Euler
@@ -107,7 +107,7 @@ def drive_harmonic(kinematics) -> int:
 
 
 def moving_frequency(system, condition, kinematics, samples: int = 64) -> float:
-    """max over the period of sqrt |eig M^-1 K(t)| of a frame-rate system (modal.frame_form).
+    """max over the period of sqrt |eig M^-1 K(t)| of a frame-rate system (modal.beam.frame_form).
 
     Parameters
     ----------
@@ -123,7 +123,7 @@ def moving_frequency(system, condition, kinematics, samples: int = 64) -> float:
     float
         omega_max, rad per unit time.
     """
-    from flapwing.modal.frame_form import drive_states
+    from flapwing.modal.beam.frame_form import drive_states
 
     times = 2.0 * math.pi * np.arange(samples) / samples
     top = 0.0

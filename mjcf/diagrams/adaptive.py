@@ -5,7 +5,8 @@ each run the staged sweep of mjcf/diagrams/sweep.py at every N on the level's ne
 stages checkpointed under the level's name), and classify them by the ladder's verdict, the
 limit in N of Eq. (43) (mjcf.diagrams.ladder.ladder_diagram). The oracle is the modal model's
 diagram of the same mesh and Theta for the chain's continuum limit, the section-rigid beam
-like with like (modal.wing.WingDefinition.chain_limit), at few modes: cheap, and with tongues
+like with like (modal.definition.wing.WingDefinition.chain_limit), at few modes: cheap, and with
+tongues
 where the chain's are (docs/derivations/chain_diagrams.md, section 4).
 
 A computed point gets exactly the staged sweep's values; a filled point gets the ladder's

@@ -25,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from flapwing.modal import quantities as qty
+from flapwing.modal.definition import quantities as qty
 from scipy.ndimage import binary_dilation
 
 UNKNOWN = -1  # a point neither computed nor filled yet
@@ -43,7 +43,8 @@ class AdaptiveMesh:
         Cells of dilation of the flagged cells at every level.
     oracle_modes : tuple of int or None
         Bending and torsion modes of a chain diagram's modal oracle, the chain's continuum
-        limit (mjcf/diagrams/adaptive.py; modal.wing.WingDefinition.chain_limit); None: no
+        limit (mjcf/diagrams/adaptive.py; modal.definition.wing.WingDefinition.chain_limit); None:
+        no
         oracle.
     """
 

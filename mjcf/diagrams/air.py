@@ -8,7 +8,7 @@ holds for the structure and the added mass only; the drag and lift enter as thos
 (docs/derivations/air_chain.md section 4), and the fourth-order Magnus method replaces the
 symplectic kernels of vacuum diagrams. COLUMN_STEPS Magnus steps per flap period; a point
 within RECHECK_BAND of |mu| = 1, where the verdict is decided, is recomputed with twice the
-steps and the finer value kept, as the modal method in air does (modal.air_floquet).
+steps and the finer value kept, as the modal method in air does (modal.air.floquet).
 
 The sweep is modal.diagram's (fixed blocks of rows, checkpoint, resume, Dask): one file per
 N, ``chain_N{N}.npz``. A block tabulates its columns a few at a time and runs their points,
@@ -35,8 +35,9 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal.air_floquet import RECHECK_BAND
-from flapwing.modal.conditions import SolverSettings
+from flapwing.modal.air.floquet import RECHECK_BAND
+from flapwing.modal.definition.conditions import SolverSettings
+from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.diagram import (
     FORMAT_VERSION,
     StabilityDiagram,
@@ -44,7 +45,6 @@ from flapwing.modal.diagram import (
     run_locally,
     sweep_diagram,
 )
-from flapwing.modal.wing import WingDefinition
 from threadpoolctl import threadpool_limits
 
 from ..air.continuous import CirculatoryProbe

@@ -4,20 +4,20 @@ For each N of a doubling ladder the chain is identified once from ``mj_inverse``
 (mjcf.linear.reduced.chain_modes: the frame-rate matrices do not depend on Phi or Theta, and on s
 only through the springs), reduced onto its lowest nonrotating modes plus their static
 corrections, and swept over the mesh by the modal model's Floquet kernels
-(modal.frame_stiffness, modal.diagram.sweep_diagram): one resumable diagram per N,
+(modal.solvers.frame_stiffness, modal.diagram.sweep_diagram): one resumable diagram per N,
 ``chain_N{N}.npz``. By default every N is swept together in two stages, the step rule
 everywhere and then the refinement only where a value is reported or the verdict is not yet
 certain (mjcf/diagrams/sweep.py, docs/derivations/chain_diagrams.md); ``ChainShortcuts.none()``
 sweeps one N after another and refines every strongly unstable point (the uniform sweep).
 The chain diagram is then the per-point Richardson extrapolation in N
-with the observed order (modal/extrapolation.py), falling back to first order, the
+with the observed order (modal/solvers/extrapolation.py), falling back to first order, the
 chain's measured order under feathering (docs/derivations/lag_kinematics.md), where the three values
 are not monotone.
 
 The output is a modal-style diagram (``diagram.npz`` / ``.json``) with the extra arrays
 ``max_multiplier_by_segments`` (len(segments), ratios, strokes), ``segments``,
 ``observed_order`` (NaN where not observed) and ``resolved``, with the meaning of every
-diagram's (modal.resolution): False where max|mu| exceeds RESOLVED_MAX_MULTIPLIER or the
+diagram's (modal.solvers.resolution): False where max|mu| exceeds RESOLVED_MAX_MULTIPLIER or the
 refinement stopped unconverged at some N, or s lies below some N's ``basis_minimum_ratio``
 (the truncated modes within mjcf.linear.reduced.BASIS_REACH flap frequencies). There the verdict
 holds but the number converges neither in N nor, at N >= 40, in the basis
@@ -29,7 +29,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal.conditions import SolverSettings
+from flapwing.modal.definition.conditions import SolverSettings
+from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.diagram import (
     FORMAT_VERSION,
     StabilityDiagram,
@@ -39,10 +40,9 @@ from flapwing.modal.diagram import (
     run_locally,
     sweep_diagram,
 )
-from flapwing.modal.extrapolation import ORDER_RANGE, richardson
-from flapwing.modal.frame_stiffness import FrameRateStiffness
-from flapwing.modal.resolution import resolved_values
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.solvers.extrapolation import ORDER_RANGE, richardson
+from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
+from flapwing.modal.solvers.resolution import resolved_values
 
 from ..chain.model import BEND_TWIST
 from ..linear.reduced import (
@@ -225,7 +225,7 @@ def segment_diagram(
 
 
 def resolved_points(diagrams) -> np.ndarray:
-    """Where every N's max|mu| is resolved (modal.resolution) and its basis is trusted.
+    """Where every N's max|mu| is resolved (modal.solvers.resolution) and its basis is trusted.
 
     Parameters
     ----------

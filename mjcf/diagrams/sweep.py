@@ -3,7 +3,7 @@
 A chain diagram (mjcf/diagrams/ladder.py) reports max|mu| only where it is resolved: at most
 RESOLVED_MAX_MULTIPLIER at every N, and s above every N's basis reach. Elsewhere it reports
 the verdict alone. The uniform sweep (mjcf.diagrams.ladder.segment_diagram) nevertheless refines
-every strongly unstable point a posteriori (modal.adiabatic.refine_deep), and the 8 % of
+every strongly unstable point a posteriori (modal.solvers.adiabatic.refine_deep), and the 8 % of
 points with max|mu| > 1e10 at Theta = 120 deg took most of its time. Here the ladder of N is
 swept in two stages, every N of a stage together (one runner call: local, or every block on a
 Dask cluster):
@@ -37,7 +37,7 @@ from flapwing.modal.diagram import (
     run_locally,
 )
 from flapwing.modal.floquet import refined_multipliers, rule_multipliers
-from flapwing.modal.frame_stiffness import FrameRateStiffness
+from flapwing.modal.solvers.frame_stiffness import FrameRateStiffness
 
 from ..linear.resolved import skipped_points
 from .adaptive_mesh import AdaptiveMesh
@@ -53,7 +53,7 @@ class ChainShortcuts:
         No refinement at the points mjcf.linear.resolved.skipped_points settles from the rule.
     predict_refusals : bool
         Start each point at the step count its refused eliminations would reach
-        (modal.adiabatic.AdiabaticMethod.unrefused_steps) instead of climbing to it one
+        (modal.solvers.adiabatic.AdiabaticMethod.unrefused_steps) instead of climbing to it one
         evaluation at a time: the same steps, values within round-off.
     adaptive : AdaptiveMesh or None
         Compute only where the verdict needs it, fill the rest from the corners

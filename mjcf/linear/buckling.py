@@ -1,4 +1,4 @@
-"""Lateral-torsional buckling of the MuJoCo chain (the counterpart of modal.buckling).
+"""Lateral-torsional buckling of the MuJoCo chain (the counterpart of modal.beam.buckling).
 
 The chain of mjcf.chain.model, its drives locked at rest, carries a dead chordwise load (along
 the feather frame's y axis) on its elastic axis. Each segment body is rigid and the load's
@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from flapwing.modal.buckling import check_load
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.beam.buckling import check_load
+from flapwing.modal.definition.wing import WingDefinition
 
 from ..chain.model import BEND_TWIST, ChainModel, build_chain
 

@@ -3,12 +3,12 @@
 About the rigid trajectory the elastic dofs obey M q** + C(t) q* + K(t) q = 0 (the chain's
 counterpart of Eq. 36), with M, C, K the derivatives of mj_inverse's generalised force
 with respect to elastic acceleration, velocity and position. The time stepping is then
-done by the fourth-order Magnus integrator of modal.frame_form instead of MuJoCo's Euler
+done by the fourth-order Magnus integrator of modal.beam.frame_form instead of MuJoCo's Euler
 steps, so there is no time-step error to extrapolate and the step count no longer
 follows the stiffest element.
 
 The chain hangs from the feather frame, so K and C are exact polynomials in the frame's
-angular velocity and acceleration (modal.frame_form). Their fifteen matrices are
+angular velocity and acceleration (modal.beam.frame_form). Their fifteen matrices are
 identified once from central differences of mj_inverse at ten drive states, after
 which K(t), C(t) cost a weighted sum each (test: equal to a direct linearisation at
 arbitrary t to 1e-8 of |K|). M is the elastic block of the mass matrix, which the drive
@@ -24,16 +24,16 @@ from dataclasses import replace
 
 import mujoco
 import numpy as np
-from flapwing.modal import quantities as qty
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.frame_form import (
+from flapwing.modal.beam.frame_form import (
     DEFAULT_MAGNUS_STEPS,
     DriveState,
     FrameRateSystem,
     magnus_monodromy,
 )
-from flapwing.modal.kinematics import Kinematics
-from flapwing.modal.resolution import REFINEMENT_NOT_CONVERGED
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.kinematics import Kinematics
+from flapwing.modal.solvers.resolution import REFINEMENT_NOT_CONVERGED
 
 from ..chain.model import ChainModel, compile_xml
 from .results import MujocoFloquet
@@ -239,7 +239,8 @@ def frame_rate_fit(
 # Two successive max|mu| (steps/2, steps) must agree to this, relative, before a value is
 # accepted: the chain diagrams' truncation target. The order-4 Richardson estimate of the
 # accepted value's error is then below 1e-3 / 15 = 6.7e-5, within their refinement tolerance
-# (1e-4, modal.frame_stiffness). Every validation point meets it at the default 128 steps and
+# (1e-4, modal.solvers.frame_stiffness). Every validation point meets it at the default 128 steps
+# and
 # keeps its value (64 -> 128 changes at most 6.3e-4: feathering, twist-bend, N = 80);
 # the soft wing (Phi = 60 deg, s = 0.01, N = 40), 1.4e-3 off at 128 steps, is refined to 512.
 MAGNUS_REFINE_TOLERANCE = 1e-3
@@ -261,7 +262,7 @@ def refined_magnus(
 ) -> tuple[np.ndarray, int, float]:
     """The Magnus monodromy with its steps doubled until max|mu| converges.
 
-    :func:`refined_steps` on :func:`modal.frame_form.magnus_monodromy` of ``system``.
+    :func:`refined_steps` on :func:`modal.beam.frame_form.magnus_monodromy` of ``system``.
 
     Parameters
     ----------
@@ -335,7 +336,7 @@ def continuous_monodromy(
     finer map is kept (:func:`refined_magnus`). ``extra`` reports the steps, the last
     relative change, the order-4 Richardson estimate change/15 of the value's relative error
     (``magnus_relative_error``) and whether the tolerance was met; a value that reached the
-    cap unconverged is marked ``refinement_not_converged`` (modal.resolution).
+    cap unconverged is marked ``refinement_not_converged`` (modal.solvers.resolution).
 
     Parameters
     ----------
@@ -394,7 +395,7 @@ def refined_result(chain, monodromy, refinement, extra: dict) -> MujocoFloquet:
         Method ``"continuous"``; ``extra`` holds the monodromy, the steps, the last relative
         change, its order-4 Richardson estimate change/15 of the relative error
         (``magnus_relative_error``) and whether MAGNUS_REFINE_TOLERANCE was met; unmet, the
-        result is marked ``refinement_not_converged`` (modal.resolution).
+        result is marked ``refinement_not_converged`` (modal.solvers.resolution).
     """
     first, steps, change = refinement
     converged = change <= MAGNUS_REFINE_TOLERANCE

@@ -26,10 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.frame_form import FrameRateSystem
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.beam.frame_form import FrameRateSystem
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import WingDefinition
 
 from ..chain.damping import UNDAMPED_ONLY, require_undamped
 from ..chain.model import BEND_TWIST, ChainModel, build_chain
@@ -55,7 +55,7 @@ WHOLE_CHAIN_FRACTION = 0.75
 # Below s = BASIS_REACH / omega_(r+1) (the lowest truncated nonrotating frequency over
 # omega_w1, ChainModes.lowest_truncated_frequency) the truncated modes lie within BASIS_REACH
 # flap frequencies and the reduced basis is not trusted: the point is not resolved
-# (modal.resolution, below_basis_reach). Measured at N = 40 against the whole chain
+# (modal.solvers.resolution, below_basis_reach). Measured at N = 40 against the whole chain
 # (omega_17 = 63.4; Theta = 0 and 120 deg, Phi = 15..180 deg): at s = 1/30 (reach 2.1) a point
 # of max|mu| = 13.6 is 2.6e-3 off; at s = 1/15 and 0.1 (4.2, 6.3) every point with
 # max|mu| <= 100 is within 3e-8 and at s >= 0.2 within 2e-7

@@ -1,23 +1,23 @@
 """Which points of a chain diagram need no refinement: their value is not reported anyway.
 
 A chain diagram (mjcf/diagrams/ladder.py) reports max|mu| as a number only where it is resolved
-(modal.resolution: at most RESOLVED_MAX_MULTIPLIER, the refinement converged) at every N and
+(modal.solvers.resolution: at most RESOLVED_MAX_MULTIPLIER, the refinement converged) at every N and
 s lies above every N's basis reach (mjcf.linear.reduced.BASIS_REACH); elsewhere it reports the
 verdict. The staged sweep (mjcf/diagrams/sweep.py) decides from the adiabatic method's
 unrefined rule values which points are certainly not resolved and certainly unstable, with
-the rule's error bound of modal.resolution and the extrapolation's factor set here
+the rule's error bound of modal.solvers.resolution and the extrapolation's factor set here
 (docs/derivations/chain_diagrams.md).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from flapwing.modal.conditions import INSTABILITY_EPSILON
-from flapwing.modal.extrapolation import ORDER_RANGE
-from flapwing.modal.resolution import CERTAINLY_UNRESOLVED, RULE_GROWTH_ERROR
+from flapwing.modal.definition.conditions import INSTABILITY_EPSILON
+from flapwing.modal.solvers.extrapolation import ORDER_RANGE
+from flapwing.modal.solvers.resolution import CERTAINLY_UNRESOLVED, RULE_GROWTH_ERROR
 
 # The largest factor of the last step in a limit in N: 1 / (2^p - 1) at the least order
-# modal.extrapolation accepts (ORDER_RANGE[0] = 0.3); the fallback order 1 gives 1
+# modal.solvers.extrapolation accepts (ORDER_RANGE[0] = 0.3); the fallback order 1 gives 1
 EXTRAPOLATION_FACTOR = 1.0 / (2.0 ** ORDER_RANGE[0] - 1.0)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from flapwing.modal.multipliers import MultiplierSummary, multiplier_pairs
+from flapwing.modal.solvers.multipliers import MultiplierSummary, multiplier_pairs
 
 
 @dataclass
@@ -24,7 +24,7 @@ class MujocoFloquet(MultiplierSummary):
     extra : dict
         Estimator-specific values (arrays such as the monodromy included).
     unresolved_reasons : tuple of str
-        What the estimator found against its value (modal.resolution), beside the growth
+        What the estimator found against its value (modal.solvers.resolution), beside the growth
         limit that ``resolution`` checks.
     """
 
@@ -55,7 +55,8 @@ class MujocoFloquet(MultiplierSummary):
         -------
         dict
             ``extra`` merged with the method, N, h, max|mu|, the growth, the verdict,
-            ``resolved`` and ``unresolved_reasons`` (modal.resolution) and the multipliers as
+            ``resolved`` and ``unresolved_reasons`` (modal.solvers.resolution) and the multipliers
+            as
             [re, im] pairs.
         """
         extra = {

@@ -12,8 +12,8 @@ second order in h for bending, at first order with feathering rates or joint dam
 from __future__ import annotations
 
 import numpy as np
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.resolution import RESOLVED_MAX_MULTIPLIER
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.solvers.resolution import RESOLVED_MAX_MULTIPLIER
 
 from ..chain.motion import PrescribedMotion, state_slices
 from ..chain.rollouts import run_rollouts

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 import scipy.linalg
-from flapwing.modal.resolution import RESOLVED_MAX_MULTIPLIER, ROLLOUT_NOT_CONVERGED
+from flapwing.modal.solvers.resolution import RESOLVED_MAX_MULTIPLIER, ROLLOUT_NOT_CONVERGED
 
 from ..chain.calibration import joint_stiffness, mass_matrix
 from ..chain.model import ChainModel
@@ -146,7 +146,7 @@ def rollout_growth(
         dominant Ritz pair (energy norm: tiny once an unstable mode dominates, large where
         the Ritz values do not converge) and the measured amplitude bias. An uncertainty
         above ROLLOUT_TOLERANCE marks the value ``rollout_not_converged``
-        (modal.resolution). The uncertainty is that of MuJoCo's map at its step; the step's
+        (modal.solvers.resolution). The uncertainty is that of MuJoCo's map at its step; the step's
         own error (first order in h) is what ``--method continuous`` removes.
     """
     chain = motion.chain

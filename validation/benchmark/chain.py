@@ -7,10 +7,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal.conditions import REFERENCE_POINT, FlightCondition
+from flapwing.modal.definition.conditions import REFERENCE_POINT, FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.provenance import provenance
 from flapwing.modal.results import write_json_atomic
-from flapwing.modal.wing import baseline
 
 
 def run_mujoco_benchmark(

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
 from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.modal.diagram import StabilityDiagram, near_boundary, paper_axes
-from flapwing.modal.errors import ParameterError
 from flapwing.modal.provenance import markdown_footer, provenance
 from flapwing.modal.results import write_json_atomic, write_text_atomic
 from flapwing.validation.benchmark.processes import run_process

@@ -4,7 +4,8 @@ For each mode set (default 2 + 1, 8 + 4 and 12 + 10: Table 2 wing, Theta = 120 d
 G x G paper mesh, G = 601), in one run on this machine:
 
 1. two whole ``flapwing diagram --grid G --theta 120 --modes NW,NG`` processes, which use the
-   default adiabatic method (docs/derivations/floquet_method.md): cold (an empty numba cache) and warm
+   default adiabatic method (docs/derivations/floquet_method.md): cold (an empty numba cache) and
+   warm
    (the cache the cold one wrote): wall time, and peak resident memory of the process tree
    (``os.wait4``). The diagram is kept in OUT/diagrams/NW_NG/ and is used below;
 2. the splitting method (the previous kernel: steps following the fastest mode,
@@ -14,7 +15,7 @@ G x G paper mesh, G = 601), in one run on this machine:
    over its columns), extrapolated as measured time x G / K; its verdicts against the
    diagram's at the same points;
 3. a plain per-point ``scipy.integrate.solve_ivp`` loop (DOP853, rtol 1e-10, full 2 pi, no
-   symmetry; modal.reference) on a seeded random sample, one process, extrapolated;
+   symmetry; modal.solvers.reference) on a seeded random sample, one process, extrapolated;
 4. the diagram's verdicts (Eq. 43) and max|mu| against DOP853 at rtol = atol = 1e-12 at
    seeded random mesh points, at thin-tongue points of the diagram (unstable, both
    s-neighbours on the mesh stable; a seeded subset) and at those neighbours; the splitting
@@ -41,15 +42,19 @@ from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition, SolverSettings
+from flapwing.modal.definition.conditions import (
+    INSTABILITY_EPSILON,
+    FlightCondition,
+    SolverSettings,
+)
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.diagram import StabilityDiagram
-from flapwing.modal.errors import ParameterError
 from flapwing.modal.floquet import max_multipliers
 from flapwing.modal.provenance import markdown_footer, provenance
-from flapwing.modal.reference import reference_max_multiplier, reference_monodromy
 from flapwing.modal.results import write_json_atomic, write_text_atomic
-from flapwing.modal.stiffness import PeriodicStiffness
-from flapwing.modal.wing import baseline
+from flapwing.modal.solvers.reference import reference_max_multiplier, reference_monodromy
+from flapwing.modal.solvers.stiffness import PeriodicStiffness
 from flapwing.validation.benchmark.chain import run_mujoco_benchmark
 from flapwing.validation.benchmark.processes import load_average, run_process
 from flapwing.validation.benchmark.report import markdown_report

@@ -8,7 +8,7 @@ import sys
 import tempfile
 import time
 
-from flapwing.modal.errors import SimulationDiverged
+from flapwing.modal.definition.errors import SimulationDiverged
 
 
 def load_average() -> list[float]:

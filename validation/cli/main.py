@@ -16,7 +16,7 @@ import sys
 import warnings
 
 from flapwing.modal import provenance
-from flapwing.modal.errors import ParameterError, SimulationDiverged
+from flapwing.modal.definition.errors import ParameterError, SimulationDiverged
 
 from .commands import COMMANDS
 

@@ -7,8 +7,8 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
 
 # the wing files of examples/, beside the package folders of an editable install
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -23,7 +23,7 @@ def quantity(q: qty.Quantity, check=None):
     Parameters
     ----------
     q : Quantity
-        The quantity of modal/quantities.py whose name and range the message states.
+        The quantity of modal/definition/quantities.py whose name and range the message states.
     check : callable, optional
         ``check(value, text)`` instead of ``q`` itself (a stricter rule on the same quantity).
 
@@ -315,9 +315,9 @@ def add_joint_damping(parser) -> None:
 
 def wing_from_args(args):
     """The wing of --wing (or Table 2) with --modes, --zeta, --lag-kinematics applied."""
-    from flapwing.modal.config import load_wing
-    from flapwing.modal.damping import ModalDamping
-    from flapwing.modal.wing import baseline
+    from flapwing.modal.definition.damping import ModalDamping
+    from flapwing.modal.definition.wing import baseline
+    from flapwing.modal.wingfile.config import load_wing
 
     wing = load_wing(args.wing) if args.wing else baseline()
     if getattr(args, "modes", None) is not None:
@@ -330,7 +330,7 @@ def wing_from_args(args):
 
 
 def add_medium(parser) -> None:
-    """--medium: the fluid around the wing (modal/medium.py, docs/derivations/air.md)."""
+    """--medium: the fluid around the wing (modal/definition/medium.py, docs/derivations/air.md)."""
     parser.add_argument(
         "--medium",
         metavar="M",
@@ -343,9 +343,9 @@ def add_medium(parser) -> None:
 
 def medium_from_args(args):
     """(Medium, PhysicalWing or None) of --medium and --wing (module function add_medium)."""
-    from flapwing.modal.config import load_wing_file
-    from flapwing.modal.medium import VACUUM, parse_medium
-    from flapwing.modal.physical import table2_physical
+    from flapwing.modal.definition.medium import VACUUM, parse_medium
+    from flapwing.modal.wingfile.config import load_wing_file
+    from flapwing.modal.wingfile.physical import table2_physical
 
     wing_file = load_wing_file(args.wing) if args.wing else None
     if args.medium is not None:
@@ -359,7 +359,7 @@ def medium_from_args(args):
 
 def air_from_args(args):
     """The AirCondition of --medium (None in vacuum: the paper's model, unchanged)."""
-    from flapwing.modal.air_stiffness import AirCondition
+    from flapwing.modal.air.stiffness import AirCondition
 
     medium, physical = medium_from_args(args)
     if medium.is_vacuum:

@@ -12,7 +12,7 @@ import contextlib
 import os
 from pathlib import Path
 
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition.errors import ParameterError
 
 
 def _nearest_existing(path: Path) -> Path:

@@ -1,6 +1,6 @@
 """Term-by-term attribution of chain-modal differences (docs/derivations/lag_kinematics.md).
 
-Both models are put in the same frame-rate form (modal.frame_form): the chain's matrices
+Both models are put in the same frame-rate form (modal.beam.frame_form): the chain's matrices
 are identified from MuJoCo (mjcf.linear.continuous), Eq. (36)'s are mapped onto the same terms.
 Each row of the attribution switches one inertial term off on *both* sides and integrates
 both with the same Magnus method; the chain is run at several N (continuous time, so
@@ -19,9 +19,7 @@ import numpy as np
 from flapwing.mjcf.chain.model import BEND_TWIST, build_chain
 from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER
 from flapwing.mjcf.linear.continuous import identify
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.extrapolation import observed_order, richardson
-from flapwing.modal.frame_form import (
+from flapwing.modal.beam.frame_form import (
     PAIRS,
     TERM_LABELS,
     FrameRateSystem,
@@ -30,7 +28,9 @@ from flapwing.modal.frame_form import (
     magnus_monodromy,
     modal_frame_system,
 )
-from flapwing.modal.modes import bending_modes, torsion_modes
+from flapwing.modal.beam.modes import bending_modes, torsion_modes
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.solvers.extrapolation import observed_order, richardson
 from flapwing.validation.crosscheck.cases import ValidationCase
 
 MAGNUS_STEPS = 128  # measured Magnus error at N = 40, feathering: 3e-5 relative
@@ -446,7 +446,7 @@ def run_attribution(
     """
     from pathlib import Path
 
-    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.definition.errors import ParameterError
     from flapwing.modal.provenance import markdown_footer, provenance
     from flapwing.modal.results import write_json_atomic, write_text_atomic
     from flapwing.validation.crosscheck.cases import named_cases

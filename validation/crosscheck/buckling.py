@@ -1,6 +1,7 @@
 """Lateral buckling records shared by ``flapwing buckling`` and the ``lateral-buckling`` case.
 
-The modal coefficient comes from modal.buckling, the chain's per N from mjcf.linear.buckling; the
+The modal coefficient comes from modal.beam.buckling, the chain's per N from mjcf.linear.buckling;
+the
 chain's values are extrapolated in N here (docs/derivations/buckling.md).
 """
 
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 from flapwing.mjcf.chain.model import BEND_TWIST
 from flapwing.mjcf.linear.buckling import chain_critical_load
-from flapwing.modal.extrapolation import Extrapolation, richardson
+from flapwing.modal.solvers.extrapolation import Extrapolation, richardson
 
 # The chain's measured order in N (bend-twist 1.03, twist-bend 0.96 on N = 20/40/80,
 # docs/derivations/buckling.md): used when a ladder has two values or is not yet asymptotic.
@@ -43,7 +44,7 @@ def extrapolate(values) -> Extrapolation:
     Returns
     -------
     Extrapolation
-        modal.extrapolation.richardson with the chain's fallback order CHAIN_ORDER.
+        modal.solvers.extrapolation.richardson with the chain's fallback order CHAIN_ORDER.
     """
     return richardson(list(values), CHAIN_ORDER)
 
@@ -54,7 +55,7 @@ def textbook_difference(textbook: float | None, value: float | None) -> float | 
     Parameters
     ----------
     textbook : float or None
-        modal.buckling.textbook_value.
+        modal.beam.buckling.textbook_value.
     value : float or None
         A computed coefficient.
     """

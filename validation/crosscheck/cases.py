@@ -21,11 +21,11 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
-from flapwing.modal import quantities as qty
-from flapwing.modal.conditions import REFERENCE_POINT
-from flapwing.modal.config import wing_from_mapping
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.wing import WingDefinition, baseline
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.conditions import REFERENCE_POINT
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import WingDefinition, baseline
+from flapwing.modal.wingfile.config import wing_from_mapping
 
 # (150, 1.3): the paper's model (as printed) is stable there, the chain and the section-rigid
 # beam have max|mu| = 5.0 (docs/derivations/lag_kinematics.md). (120, 0.8) is left out: both sides
@@ -372,7 +372,7 @@ class BucklingCase:
         Its EI-hat, GJ-hat are used by both models; the modal model is its section-rigid
         variant at ``modes`` (and the paper's kinematics are reported beside).
     loads : tuple of str
-        Load kinds of modal.buckling.
+        Load kinds of modal.beam.buckling.
     modes : (int, int)
         N_w, N_gamma of the compared modal value.
     mode_ladder : tuple of (int, int)

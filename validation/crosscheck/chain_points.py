@@ -17,7 +17,7 @@ from flapwing.mjcf.chain.model import BEND_TWIST
 from flapwing.mjcf.chain.timestep import DEFAULT_H_OMEGA_MAX
 from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER
 from flapwing.mjcf.estimators import chain_floquet, estimator_rules
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
 from flapwing.validation.crosscheck.buckling import chain_coefficient
 from flapwing.validation.crosscheck.cases import BucklingCase, ValidationCase
 from flapwing.validation.runs.sweep import WorkItem, key_digest, stored_value

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS, build_chain
 from flapwing.mjcf.linear.continuous import continuous_monodromy
-from flapwing.modal.conditions import REFERENCE_POINT, FlightCondition
-from flapwing.modal.extrapolation import observed_order, richardson
+from flapwing.modal.definition.conditions import REFERENCE_POINT, FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import floquet
-from flapwing.modal.wing import baseline
+from flapwing.modal.solvers.extrapolation import observed_order, richardson
 
 POINT = FlightCondition(*REFERENCE_POINT)
 CASES = (

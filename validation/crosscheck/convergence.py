@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from flapwing.modal.conditions import REFERENCE_POINT, FlightCondition
+from flapwing.modal.definition.conditions import REFERENCE_POINT, FlightCondition
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.floquet import floquet
-from flapwing.modal.wing import baseline
 
 CONVERGENCE_MODE_LADDER = ((1, 1), (2, 1), (4, 2), (6, 3), (8, 4), (12, 6), (16, 8), (24, 12))
 POINTS = (

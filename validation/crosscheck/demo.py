@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
 from flapwing.validation.crosscheck.cases import REFERENCE_POINT, named_cases
 from flapwing.validation.crosscheck.records import ValidationReport
 from flapwing.validation.crosscheck.validate import run_validation, write_report

@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal.multipliers import is_unstable
+from flapwing.modal.solvers.multipliers import is_unstable
 from flapwing.validation import plotting
 from flapwing.validation.crosscheck.records import CaseReport
 

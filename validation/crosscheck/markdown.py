@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flapwing.modal.resolution import RESOLVED_MAX_MULTIPLIER
+from flapwing.modal.solvers.resolution import RESOLVED_MAX_MULTIPLIER
 from flapwing.validation.crosscheck.air import markdown as air_markdown
 from flapwing.validation.crosscheck.air.records import RigidFlapReport, StillAirReport
 from flapwing.validation.crosscheck.records import (

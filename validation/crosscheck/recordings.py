@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
 from flapwing.validation.crosscheck.cases import ModalVariant, ValidationCase
 from flapwing.validation.crosscheck.records import PointReport, modal_wing
 from flapwing.validation.recording.models import ShownModel, entity_name
@@ -139,7 +139,8 @@ def record_case(
 
 
 # The validation's recordings: N = 20 is the full ladder's first rung. The feathering chain
-# converges at first order in N (docs/derivations/lag_kinematics.md): at N = 10 it grows 5.84 times per
+# converges at first order in N (docs/derivations/lag_kinematics.md): at N = 10 it grows 5.84 times
+# per
 # period, below both modal models (7.96, 11.7); at N = 20, 8.85, between them.
 VALIDATION_SEGMENTS = 20
 

@@ -15,19 +15,19 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from flapwing.mjcf.chain.damping import damping_ratio_to_beta, equivalent_modal_damping
-from flapwing.modal.buckling import (
+from flapwing.modal.beam.buckling import (
     LOAD_UNITS,
     coefficient_by_modes,
     critical_load,
     shooting_critical_load,
     textbook_value,
 )
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram, near_boundary
-from flapwing.modal.extrapolation import observed_order, richardson
 from flapwing.modal.floquet import floquet
-from flapwing.modal.multipliers import is_unstable
-from flapwing.modal.resolution import point_resolution
+from flapwing.modal.solvers.extrapolation import observed_order, richardson
+from flapwing.modal.solvers.multipliers import is_unstable
+from flapwing.modal.solvers.resolution import point_resolution
 from flapwing.validation.crosscheck import chain_points
 from flapwing.validation.crosscheck.buckling import extrapolate, textbook_difference
 from flapwing.validation.crosscheck.cases import BucklingCase, ValidationCase
@@ -173,9 +173,9 @@ class PointReport:
         (None: the case has no tolerance: reported, not asserted).
     resolved : bool
         Every chain value and the like-with-like modal value are resolved numbers
-        (modal.resolution); if not, only the verdicts are compared.
+        (modal.solvers.resolution); if not, only the verdicts are compared.
     unresolved_reasons : list of str
-        Why not (modal.resolution), empty when resolved.
+        Why not (modal.solvers.resolution), empty when resolved.
     """
 
     flap_stroke_deg: float
@@ -303,7 +303,7 @@ class BucklingLoadReport:
     load: str
     units: str
     textbook: float | None  # Timoshenko & Gere (none for the linear load)
-    shooting: float  # the exact ODE value (modal.buckling.shooting_critical_load)
+    shooting: float  # the exact ODE value (modal.beam.buckling.shooting_critical_load)
     modal: float  # section-rigid, at the case's modes
     modal_modes: str
     paper_kinematics: float | None  # the paper's v = 0: None, no finite critical load

@@ -30,9 +30,9 @@ import numpy as np
 from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
 from flapwing.mjcf.diagrams.ladder import SEGMENT_LADDER, compute_chain_diagram
 from flapwing.mjcf.diagrams.sweep import ChainShortcuts
+from flapwing.modal.definition.wing import WingDefinition, baseline
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram, paper_axes, run_locally
 from flapwing.modal.results import to_json
-from flapwing.modal.wing import WingDefinition, baseline
 from flapwing.validation.crosscheck.cases import ModalVariant
 from flapwing.validation.paper import agreement, spot_checks
 from flapwing.validation.paper import fliers as flier_check
@@ -216,7 +216,7 @@ def modal_diagram(
     rows : callable, optional
         ``rows(done, total)``.
     air : AirCondition, optional
-        The air around the wing (modal.air_stiffness); default vacuum.
+        The air around the wing (modal.air.stiffness); default vacuum.
 
     Returns
     -------
@@ -518,7 +518,7 @@ def hawkmoth_report(
     dict
         ``models`` (key to label) and ``verdicts`` (flier_check.judge_hawkmoth).
     """
-    from flapwing.modal.damping import ModalDamping
+    from flapwing.modal.definition.damping import ModalDamping
 
     progress = progress or Progress()
     strokes, ratios = flier_check.hawkmoth_mesh()
@@ -572,7 +572,7 @@ def run_paper_check(
     diagrams : dict of float to dict
         The diagrams per Theta, for the figures.
     """
-    from flapwing.modal.config import load_wing
+    from flapwing.modal.wingfile.config import load_wing
     from flapwing.validation.runs.sweep import ResultStore, run_sweep
 
     progress = progress or Progress()

@@ -11,12 +11,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal import mathieu
+from flapwing.modal.beam import mathieu
 from flapwing.modal.classification import classify_instabilities
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.damping import ModalDamping
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.damping import ModalDamping
+from flapwing.modal.definition.fliers import TABLE_1
+from flapwing.modal.definition.wing import WingDefinition, baseline
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram, near_boundary, paper_axes
-from flapwing.modal.fliers import TABLE_1
 from flapwing.modal.floquet import floquet
 from flapwing.modal.provenance import markdown_footer
 from flapwing.modal.response import tip_response
@@ -25,7 +26,6 @@ from flapwing.modal.results import (
     write_npz_atomic,
     write_text_atomic,
 )
-from flapwing.modal.wing import WingDefinition, baseline
 from flapwing.validation import plotting
 from flapwing.validation.text import percent
 

@@ -1,7 +1,8 @@
 """Table 1's fliers and the hawkmoth example judged by the paper's model, the section-rigid
 beam and the chain.
 
-Table 1 (modal/fliers.py) gives Phi and, for some fliers, s = omega_w1/omega. A flier with
+Table 1 (modal/definition/fliers.py) gives Phi and, for some fliers, s = omega_w1/omega. A flier
+with
 both is judged on every diagram of a Theta by the fraction of its box's mesh points that
 are unstable (a single value of Phi or s takes the nearest mesh line; s beyond the mesh is
 cut at its top; ">> 1" lies above the plotted ratios and is not judged). Fliers with Phi
@@ -21,9 +22,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal.damping import ModalDamping
-from flapwing.modal.fliers import TABLE_1, Flier
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.definition.damping import ModalDamping
+from flapwing.modal.definition.fliers import TABLE_1, Flier
+from flapwing.modal.definition.wing import WingDefinition
 from flapwing.validation.crosscheck.cases import ModalVariant
 
 MANDUCA = next(f for f in TABLE_1 if f.name == "Manduca sexta")

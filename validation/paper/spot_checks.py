@@ -6,7 +6,7 @@ by the fast sweep kernel. Here, on a random sample of the mesh (s > 0: a chain n
 stiffness; on an adaptive mesh, of its computed points), the same chain is run unreduced:
 
 * the continuous-time map of the whole chain: mjcf.linear.continuous.identify and
-  modal.frame_form.magnus_monodromy, the ``continuous`` estimator's map, with its Magnus
+  modal.beam.frame_form.magnus_monodromy, the ``continuous`` estimator's map, with its Magnus
   steps doubled from 128 until the order-4 Richardson estimate |mu_h - mu_2h| / 15 is below
   MAGNUS_TOLERANCE relative (at most MAX_MAGNUS_STEPS); the reduced system is integrated
   with the same steps, so their difference is the truncation alone;
@@ -51,11 +51,11 @@ from flapwing.mjcf.linear.reduced import (
     WHOLE_CHAIN_FRACTION,
     modes_from_system,
 )
-from flapwing.modal.conditions import INSTABILITY_EPSILON, FlightCondition
-from flapwing.modal.extrapolation import richardson
-from flapwing.modal.frame_form import DEFAULT_MAGNUS_STEPS, magnus_monodromy
-from flapwing.modal.resolution import RESOLVED_MAX_MULTIPLIER
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.beam.frame_form import DEFAULT_MAGNUS_STEPS, magnus_monodromy
+from flapwing.modal.definition.conditions import INSTABILITY_EPSILON, FlightCondition
+from flapwing.modal.definition.wing import WingDefinition
+from flapwing.modal.solvers.extrapolation import richardson
+from flapwing.modal.solvers.resolution import RESOLVED_MAX_MULTIPLIER
 from flapwing.validation.crosscheck.chain_points import STEP_LADDER, chain_multiplier, rollout_fit
 from flapwing.validation.runs.sweep import WorkItem, key_digest, stored_value
 

@@ -28,9 +28,9 @@ from flapwing.mjcf.chain.motion import PrescribedMotion, state_slices
 from flapwing.mjcf.chain.rollouts import run_rollouts
 from flapwing.mjcf.chain.timestep import stepping_timestep
 from flapwing.mjcf.linear.continuous import identify
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.errors import SimulationDiverged
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.errors import SimulationDiverged
+from flapwing.modal.definition.wing import WingDefinition
 from threadpoolctl import threadpool_limits
 
 from .chain_frames import ChainFrames

@@ -7,9 +7,9 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.response import TimeResponse, tip_response
-from flapwing.modal.wing import WingDefinition
 
 
 @dataclass(frozen=True)

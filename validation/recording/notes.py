@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from flapwing.modal.resolution import point_resolution
+from flapwing.modal.solvers.resolution import point_resolution
 
 from . import colours
 from .entities import PER_PERIOD, TIMELINE

@@ -18,10 +18,10 @@ from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.chain.motion import PrescribedMotion
 from flapwing.mjcf.estimators import stepping_chain
 from flapwing.mjcf.linear.subspace import rollout_growth
-from flapwing.modal.conditions import FlightCondition, require_condition
-from flapwing.modal.errors import ParameterError
-from flapwing.modal.resolution import Resolution
-from flapwing.modal.wing import WingDefinition, require_wing
+from flapwing.modal.definition.conditions import FlightCondition, require_condition
+from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.definition.wing import WingDefinition, require_wing
+from flapwing.modal.solvers.resolution import Resolution
 
 from . import colours
 from .chain_frames import frame_aligned, run_chain
@@ -74,7 +74,8 @@ class Recording:
     amplitude: float = 0.0
     frames_per_period: int = 0
     modal: dict = field(default_factory=dict)  # model key -> TimeResponse at the frames
-    # the chain's growth as the rollouts resolve it (modal.resolution); None for a forced run
+    # the chain's growth as the rollouts resolve it (modal.solvers.resolution); None for a forced
+    # run
     chain_resolution: Resolution | None = None
 
 

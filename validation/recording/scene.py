@@ -13,8 +13,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.resolution import Resolution
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.solvers.resolution import Resolution
 
 from . import colours
 from .chain_frames import ChainFrames, chain_sections, chain_stations
@@ -105,7 +105,7 @@ class Scene:
     explanation: tuple = ()
     sigma: float | None = None  # the chain's growth per flap period
     envelope_amplitude: float | None = None
-    chain_resolution: Resolution | None = None  # of sigma (modal.resolution)
+    chain_resolution: Resolution | None = None  # of sigma (modal.solvers.resolution)
     measured_envelope: np.ndarray | None = None  # a finite-amplitude run's, at the frames
     start_description: str = ""  # replaces the homogenised run's start in the notes
 

@@ -10,7 +10,7 @@ vertices (the tip EA vertex is the tip deflection).
 from __future__ import annotations
 
 import numpy as np
-from flapwing.modal.modes import bending_modes, torsion_modes
+from flapwing.modal.beam.modes import bending_modes, torsion_modes
 
 # chords ahead of the EA (Norberg's dragonfly EA at 0.21c, the paper's section model)
 LEADING_EDGE = 0.21

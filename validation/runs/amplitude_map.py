@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 from flapwing.mjcf.amplitude.point import AmplitudeSettings
 from flapwing.mjcf.amplitude.row import amplitude_row
-from flapwing.modal import quantities as qty
-from flapwing.modal.conditions import INSTABILITY_EPSILON
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.conditions import INSTABILITY_EPSILON
+from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.provenance import markdown_footer, provenance
 from flapwing.modal.results import write_json_atomic, write_npz_atomic, write_text_atomic
-from flapwing.modal.wing import WingDefinition
 
 from .sweep import ResultStore, WorkItem, raise_recorded, run_sweep
 
@@ -354,8 +354,9 @@ def summary_text(amplitude_map: AmplitudeMap, found: list[dict]) -> str:
         "",
         f"{outcome.size} points, {int(unstable.sum())} linearly unstable: {counts}; "
         f"harmless (saturating below 1 % of span) {int(harmless.sum())}. Runs whose linear "
-        f"growth is more than 10 % off the Floquet rate (a mode MuJoCo's step does not "
-        f"resolve): {mismatched}.",
+        f"growth (fitted on the tip deflection below 1 % of span) is more than 10 % off the "
+        f"Floquet rate: {mismatched} (mostly starts whose twist dominates: the twist leaves the "
+        "linear range while the tip is still small; docs/derivations/finite_amplitude.md, 4).",
         "",
         "| region | points | Φ, deg | s | saturates (< 1 %) | diverges | unsettled "
         "| largest saturation |",

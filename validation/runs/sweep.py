@@ -20,7 +20,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from flapwing.modal.errors import ParameterError, SimulationDiverged
+from flapwing.modal.definition.errors import ParameterError, SimulationDiverged
 
 CONNECT_SECONDS = 10  # how long a Dask scheduler has to answer
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flapwing.modal import quantities as qty
+from flapwing.modal.definition import quantities as qty
 from flapwing.validation.cli import options, outputs
 
 NAME = "air-study"
@@ -75,7 +75,7 @@ def add_arguments(parser) -> None:
 
 
 def _settings(args):
-    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.definition.errors import ParameterError
     from flapwing.validation.cli.check.paper_check import spot_counts, thetas
     from flapwing.validation.paper.air.diagrams import PanelSettings
     from flapwing.validation.paper.air.margins import MarginSettings
@@ -121,7 +121,7 @@ def _settings(args):
 
 def _margin_points(text: str) -> tuple[int, int]:
     """--margin-points NS,NPHI: two integers, each in 2..20001 (the chain needs 2 on a fourth)."""
-    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.definition.errors import ParameterError
 
     values = options.comma_separated(text, "--margin-points", int, "integers", "1601,721")
     if len(values) != 2 or any(not 5 <= v <= 20001 for v in values):

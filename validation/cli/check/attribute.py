@@ -6,7 +6,7 @@ from pathlib import Path
 
 from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
 from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
-from flapwing.modal import quantities as qty
+from flapwing.modal.definition import quantities as qty
 from flapwing.validation.cli import options, outputs
 
 NAME = "attribute"

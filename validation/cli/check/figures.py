@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.validation.cli import options, outputs
 
 NAME = "figures"

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.validation.cli import options, outputs
 from flapwing.validation.text import percent
 
@@ -159,7 +159,7 @@ def spot_counts(text: str, segments: tuple, points: int) -> tuple[int, ...]:
 
 def _settings(args):
     from flapwing.mjcf.diagrams.adaptive_mesh import AdaptiveMesh
-    from flapwing.modal.config import load_wing
+    from flapwing.modal.wingfile.config import load_wing
     from flapwing.validation.paper.check import PaperCheckSettings
     from flapwing.validation.paper.spot_checks import SpotPlan
 

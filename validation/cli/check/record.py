@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.validation.cli import options, outputs
 
 NAME = "record"
@@ -68,7 +68,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from flapwing.modal.conditions import FlightCondition
+    from flapwing.modal.definition.conditions import FlightCondition
     from flapwing.validation.crosscheck.cases import named_cases
     from flapwing.validation.crosscheck.recordings import record_case
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.validation.cli import options, outputs
 
 NAME = "validate"

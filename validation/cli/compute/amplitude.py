@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError, SimulationDiverged
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError, SimulationDiverged
 from flapwing.validation.cli import options, outputs
 
 NAME = "amplitude"
@@ -194,7 +194,7 @@ def run(args) -> int:
 def _run_point(args) -> int:
     from flapwing.mjcf.amplitude.point import finite_amplitude
     from flapwing.mjcf.chain.damping import require_undamped
-    from flapwing.modal.conditions import FlightCondition
+    from flapwing.modal.definition.conditions import FlightCondition
     from flapwing.modal.provenance import provenance
     from flapwing.modal.results import write_json_atomic
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
 from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.validation.cli import options
 
 NAME = "buckling"
@@ -27,7 +27,7 @@ DEFAULT_MODES = (
 
 
 def add_arguments(parser) -> None:
-    from flapwing.modal.buckling import LOAD_KINDS
+    from flapwing.modal.beam.buckling import LOAD_KINDS
 
     parser.add_argument(
         "--load",
@@ -40,7 +40,7 @@ def add_arguments(parser) -> None:
         "--model",
         choices=("modal", "chain"),
         default="modal",
-        help="modal: the assumed-modes beam (modal/buckling.py); chain: the MuJoCo chain "
+        help="modal: the assumed-modes beam (modal/beam/buckling.py); chain: the MuJoCo chain "
         "(mjcf/linear/buckling.py)",
     )
     options.add_wing(parser, modal=False)
@@ -93,7 +93,7 @@ def run(args) -> int:
 def _modal(args) -> int:
     from dataclasses import replace
 
-    from flapwing.modal.buckling import LOAD_NAMES, LOAD_UNITS, critical_load, textbook_value
+    from flapwing.modal.beam.buckling import LOAD_NAMES, LOAD_UNITS, critical_load, textbook_value
     from flapwing.validation.crosscheck.buckling import textbook_difference
 
     bending, torsion = args.modes or DEFAULT_MODES
@@ -128,8 +128,8 @@ def _modal(args) -> int:
 
 def _chain(args) -> int:
     from flapwing.mjcf.linear.buckling import CALIBRATION_RATIO, chain_critical_load
-    from flapwing.modal.buckling import LOAD_NAMES, LOAD_UNITS, textbook_value
-    from flapwing.modal.extrapolation import Extrapolation
+    from flapwing.modal.beam.buckling import LOAD_NAMES, LOAD_UNITS, textbook_value
+    from flapwing.modal.solvers.extrapolation import Extrapolation
     from flapwing.validation.crosscheck.buckling import extrapolate, textbook_difference
 
     segments = options.segments_or_ladder(LADDER_TEXT if args.segments is None else args.segments)

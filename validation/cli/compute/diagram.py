@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
 from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
-from flapwing.modal import quantities as qty
-from flapwing.modal.errors import ParameterError
+from flapwing.modal.definition import quantities as qty
+from flapwing.modal.definition.errors import ParameterError
 from flapwing.validation.cli import options, outputs
 
 NAME = "diagram"

@@ -9,7 +9,8 @@ HELP = "Floquet multipliers of the modal model at one point (Eqs. 41-43)"
 EXAMPLES = """examples:
   flapwing floquet --phi 150 --ratio 0.85 --theta 120
   flapwing floquet --phi 150 --ratio 0.85 --theta 120 --modes 12,10 --lag-kinematics section --json
-  flapwing floquet --phi 120 --ratio 1.24 --theta 110 --wing examples/manduca_sexta.toml --medium air
+  flapwing floquet --phi 120 --ratio 1.24 --theta 110 --wing examples/manduca_sexta.toml --medium
+  air
 
 At max|mu| >= 100 the steps are doubled until two values agree to 1e-5 (JSON
 "step_refinement"). Above max|mu| = 100 the value is marked "resolved": false
@@ -28,7 +29,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from flapwing.modal.conditions import FlightCondition
+    from flapwing.modal.definition.conditions import FlightCondition
     from flapwing.modal.floquet import floquet
 
     result = floquet(

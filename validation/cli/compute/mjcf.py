@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from flapwing.mjcf.chain.model import BEND_TWIST, HINGE_ORDERS
-from flapwing.modal import quantities as qty
+from flapwing.modal.definition import quantities as qty
 from flapwing.validation.cli import options, outputs
 
 NAME = "mjcf"

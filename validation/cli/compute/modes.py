@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from flapwing.mjcf.chain.model import BEND_TWIST
-from flapwing.modal import quantities as qty
+from flapwing.modal.definition import quantities as qty
 from flapwing.validation.cli import options
 from flapwing.validation.cli.compute import mjcf
 
@@ -57,8 +57,8 @@ def physical_from_args(args):
     """The PhysicalWing of --wing (or Table 2's) with --modes and --zeta, and the medium."""
     from dataclasses import replace
 
-    from flapwing.modal.damping import ModalDamping
-    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.definition.damping import ModalDamping
+    from flapwing.modal.definition.errors import ParameterError
 
     medium, physical = options.medium_from_args(args)
     if physical is None:
@@ -100,10 +100,10 @@ def run(args) -> int:
 
 def _modes(args, physical, medium):
     """The still-air modes of the chosen model, lowest first."""
-    from flapwing.modal.errors import ParameterError
+    from flapwing.modal.definition.errors import ParameterError
 
     if args.model == "modal":
-        from flapwing.modal.still_air import still_air_modes
+        from flapwing.modal.air.still_air import still_air_modes
 
         if args.segments is not None or args.hinge_order != BEND_TWIST:
             option = "--segments" if args.segments is not None else "--hinge-order"

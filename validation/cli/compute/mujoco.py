@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from flapwing.modal import quantities as qty
+from flapwing.modal.definition import quantities as qty
 from flapwing.validation.cli import options
 from flapwing.validation.cli.compute import mjcf
 
@@ -21,7 +21,7 @@ from the wing's physical size ([physical] in --wing; Table 2's without one); met
 continuous and linearized.
 Above max|mu| = 100 a value is marked "resolved": false (growth_above_limit): it grows
 with N and only its verdict holds; the JSON's "unresolved_reasons" lists every reason
-(modal/resolution.py).
+(modal/solvers/resolution.py).
 """
 
 
@@ -59,7 +59,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from flapwing.mjcf.chain.damping import damping_ratio_to_beta, equivalent_modal_damping
     from flapwing.mjcf.estimators import chain_floquet
-    from flapwing.modal.conditions import FlightCondition
+    from flapwing.modal.definition.conditions import FlightCondition
 
     wing = options.wing_from_args(args)
     fluid, medium = options.chain_fluid_from_args(args)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flapwing.modal import quantities as qty
+from flapwing.modal.definition import quantities as qty
 from flapwing.validation.cli import options, outputs
 
 NAME = "response"
@@ -41,7 +41,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from flapwing.modal.conditions import FlightCondition
+    from flapwing.modal.definition.conditions import FlightCondition
     from flapwing.modal.response import tip_response
     from flapwing.validation import plotting
 

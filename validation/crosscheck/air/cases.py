@@ -21,8 +21,8 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from flapwing.modal.config import load_wing_file
-from flapwing.modal.physical import PhysicalWing, table2_physical
+from flapwing.modal.wingfile.config import load_wing_file
+from flapwing.modal.wingfile.physical import PhysicalWing, table2_physical
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 MEDIA = ("vacuum", "air", "helium")
@@ -68,7 +68,7 @@ class StillAirCase:
     wings : tuple of (str, PhysicalWing)
         Labelled wings; the modal model uses each wing's own modes.
     media : tuple of str
-        Names of modal.medium media; the first is the reference (vacuum).
+        Names of modal.definition.medium media; the first is the reference (vacuum).
     amplitudes : dict of str to float
         The tip amplitude of the harmonic-balance damping per family.
     tolerance, strip_tolerance : float

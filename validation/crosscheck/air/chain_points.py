@@ -13,8 +13,8 @@ from flapwing.mjcf.air.still_modes import equivalent_damping, still_modes
 from flapwing.mjcf.chain.fluid import FLAT_PLATE, ChainFluid
 from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.forced_rollouts import forced_orbit
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.medium import NAMED_MEDIA
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.medium import NAMED_MEDIA
 from flapwing.validation.runs.sweep import WorkItem, key_digest
 
 FORCE_TERMS = {
@@ -48,7 +48,7 @@ def chain_still_modes(physical, medium: str, segments: int, amplitudes: dict) ->
     ----------
     physical : PhysicalWing
     medium : str
-        A name of modal.medium.NAMED_MEDIA.
+        A name of modal.definition.medium.NAMED_MEDIA.
     segments : int
     amplitudes : dict of str to float
         Tip amplitude per family for the harmonic-balance damping (mjcf.air.still_modes).

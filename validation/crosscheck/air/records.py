@@ -12,16 +12,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from flapwing.mjcf.chain.fluid import DRAG_AT_NORMAL_INCIDENCE
-from flapwing.modal.aero_coefficients import lift_drag
-from flapwing.modal.aero_matrices import aerodynamic_matrices, rigid_wing_forces
-from flapwing.modal.air_stiffness import AirCondition
-from flapwing.modal.blade_element import NORBERG_LEADING_EDGE, QuasiSteadyModel, rigid_motion
-from flapwing.modal.conditions import FlightCondition
-from flapwing.modal.extrapolation import richardson
-from flapwing.modal.forced_response import periodic_response
-from flapwing.modal.medium import NAMED_MEDIA
-from flapwing.modal.still_air import still_air_modes
-from flapwing.modal.still_air_damping import equivalent_damping, still_mode_shapes
+from flapwing.modal.air.aero_coefficients import lift_drag
+from flapwing.modal.air.aero_matrices import aerodynamic_matrices, rigid_wing_forces
+from flapwing.modal.air.blade_element import NORBERG_LEADING_EDGE, QuasiSteadyModel, rigid_motion
+from flapwing.modal.air.forced_response import periodic_response
+from flapwing.modal.air.stiffness import AirCondition
+from flapwing.modal.air.still_air import still_air_modes
+from flapwing.modal.air.still_air_damping import equivalent_damping, still_mode_shapes
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.medium import NAMED_MEDIA
+from flapwing.modal.solvers.extrapolation import richardson
 from flapwing.validation.crosscheck.air import chain_points as points
 from flapwing.validation.crosscheck.air.cases import LINEAR_TIP_DEFLECTION
 from flapwing.validation.runs.sweep import stored_value

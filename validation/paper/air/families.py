@@ -14,11 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from flapwing.modal.classification import instability_kind
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.diagram import StabilityDiagram
 from flapwing.modal.floquet import floquet
-from flapwing.modal.resolution import RESOLVED_MAX_MULTIPLIER
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.solvers.resolution import RESOLVED_MAX_MULTIPLIER
 from scipy import ndimage
 
 FAMILIES = ("bending", "torsion", "coupled")

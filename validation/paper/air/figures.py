@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import matplotlib
 import numpy as np
-from flapwing.modal.fliers import TABLE_1
+from flapwing.modal.definition.fliers import TABLE_1
 from flapwing.validation import plotting
 from flapwing.validation.paper.check_figures import draw_difference
 

@@ -8,7 +8,7 @@ At the operating point of the wing file (Phi, Theta, s = f_w1/f of its [physical
 * the aerodynamic damping ratio of each of the first still-air modes averaged over a stroke:
   zeta_k = <phi_k^T C_a(tau) phi_k> / (2 omega_k) with phi_k the mode at rest in air
   (M + M_a normalised), omega_k its frequency in flap frequencies and <.> the mean over one
-  flap period of the linearised aerodynamic damping C_a(tau) (modal: modal.aero_matrices;
+  flap period of the linearised aerodynamic damping C_a(tau) (modal: modal.air.aero_matrices;
   chain: the added mass's velocity terms and the tabulated drag and lift, mjcf.air.continuous).
 """
 
@@ -25,11 +25,11 @@ from flapwing.mjcf.air.still_modes import rest_matrices, still_modes
 from flapwing.mjcf.chain.model import build_chain
 from flapwing.mjcf.diagrams.air import compute_air_chain_diagram
 from flapwing.mjcf.diagrams.ladder import compute_chain_diagram
-from flapwing.modal.air_stiffness import AirStiffness
-from flapwing.modal.conditions import FlightCondition
+from flapwing.modal.air.stiffness import AirStiffness
+from flapwing.modal.beam.frame_form import drive_states
+from flapwing.modal.definition.conditions import FlightCondition
+from flapwing.modal.definition.medium import AIR
 from flapwing.modal.diagram import compute_diagram
-from flapwing.modal.frame_form import drive_states
-from flapwing.modal.medium import AIR
 
 from .wings import StudyWing
 

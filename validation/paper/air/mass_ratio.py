@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 from flapwing.mjcf.chain.fluid import ChainFluid
 from flapwing.mjcf.diagrams.air import compute_air_chain_diagram
-from flapwing.modal.air_stiffness import AirCondition
-from flapwing.modal.conditions import INSTABILITY_EPSILON
+from flapwing.modal.air.stiffness import AirCondition
+from flapwing.modal.definition.conditions import INSTABILITY_EPSILON
+from flapwing.modal.definition.medium import AIR, HELIUM, WATER
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram
-from flapwing.modal.medium import AIR, HELIUM, WATER
 from flapwing.modal.results import write_npz_atomic
 
 from .wings import StudyWing

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
-from flapwing.modal.conditions import INSTABILITY_EPSILON
+from flapwing.modal.definition.conditions import INSTABILITY_EPSILON
 from flapwing.modal.diagram import StabilityDiagram, paper_axes, run_locally
 from flapwing.validation.paper import agreement, spot_checks
 from flapwing.validation.runs.sweep import ResultStore, run_sweep

@@ -14,12 +14,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from flapwing.mjcf.chain.fluid import ChainFluid
-from flapwing.modal.air_stiffness import AirCondition
-from flapwing.modal.config import load_wing, load_wing_file
-from flapwing.modal.damping import ModalDamping
-from flapwing.modal.medium import AIR, HELIUM, Medium
-from flapwing.modal.physical import PhysicalWing
-from flapwing.modal.wing import WingDefinition
+from flapwing.modal.air.stiffness import AirCondition
+from flapwing.modal.definition.damping import ModalDamping
+from flapwing.modal.definition.medium import AIR, HELIUM, Medium
+from flapwing.modal.definition.wing import WingDefinition
+from flapwing.modal.wingfile.config import load_wing, load_wing_file
+from flapwing.modal.wingfile.physical import PhysicalWing
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 PAPER_ZETA = 0.10  # the paper's Fig. 16
