@@ -9,6 +9,7 @@ is not available is written as null by the caller. Files get the ordinary mode
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import tempfile
@@ -62,6 +63,8 @@ def write_atomic(path, write: Callable[[BinaryIO], None]) -> Path:
 
 
 def _json_default(value):
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.asdict(value)
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, (np.floating, np.integer, np.bool_)):

@@ -14,6 +14,7 @@ from flapwing.validation.cli import main
 from flapwing.validation.paper import agreement, spot_checks
 from flapwing.validation.paper import fliers as flier_check
 from flapwing.validation.paper.check import THIN_TONGUE_MODELS
+from flapwing.validation.paper.spot_records import TRUNCATION_TOLERANCE
 from flapwing.validation.runs.sweep import ResultStore, run_sweep
 
 
@@ -273,7 +274,7 @@ def test_reduced_chain_within_the_truncation_tolerance_at_real_points():
         assert whole["magnus_converged"]
         reduced = chain_floquet(wing, FlightCondition(phi, ratio, 120.0), 20, "reduced")
         error = abs(reduced.max_multiplier - whole["max_multiplier"]) / whole["max_multiplier"]
-        assert error <= spot_checks.TRUNCATION_TOLERANCE, (phi, ratio, error)
+        assert error <= TRUNCATION_TOLERANCE, (phi, ratio, error)
 
 
 def test_thin_tongues_are_counted_by_tongue_and_by_point():

@@ -34,7 +34,7 @@ from flapwing.modal.definition.wing import WingDefinition, baseline
 from flapwing.modal.diagram import StabilityDiagram, compute_diagram, paper_axes, run_locally
 from flapwing.modal.results import to_json
 from flapwing.validation.crosscheck.cases import ModalVariant
-from flapwing.validation.paper import agreement, spot_checks
+from flapwing.validation.paper import agreement, spot_checks, spot_records
 from flapwing.validation.paper import fliers as flier_check
 
 THETAS = (0.0, 60.0, 120.0, 150.0)
@@ -619,7 +619,7 @@ def _settings_record(settings: PaperCheckSettings) -> dict:
         "stepped_points": settings.spot.stepped,
         "deep_points": settings.spot.deep,
         "seed": settings.spot.seed,
-        "truncation_tolerance": spot_checks.TRUNCATION_TOLERANCE,
+        "truncation_tolerance": spot_records.TRUNCATION_TOLERANCE,
         "magnus_tolerance": spot_checks.MAGNUS_TOLERANCE,
         "hawkmoth": None if settings.hawkmoth is None else str(settings.hawkmoth),
         "adaptive": None if settings.adaptive is None else settings.adaptive.describe(),

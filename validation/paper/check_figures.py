@@ -114,11 +114,12 @@ def spot_figure(report: dict, path: Path) -> None:
     ax = axes[0, 0]
     markers = {20: "o", 40: "s", 80: "^"}
     for entry in report["thetas"]:
-        for n in sorted({p["segments"] for p in entry["spot_checks"]["points"]}):
-            rows = [p for p in entry["spot_checks"]["points"] if p["segments"] == n]
+        points = entry["spot_checks"].points
+        for n in sorted({p.segments for p in points}):
+            rows = [p for p in points if p.segments == n]
             ax.scatter(
-                [p["whole_chain"] for p in rows],
-                [max(p["relative_error"], 1e-16) for p in rows],
+                [p.whole_chain for p in rows],
+                [max(p.relative_error, 1e-16) for p in rows],
                 s=12,
                 marker=markers.get(n, "x"),
                 label=f"Θ = {entry['theta_deg']:g}°, N = {n}",

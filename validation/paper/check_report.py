@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from flapwing.validation.paper import agreement
 from flapwing.validation.paper.check import CHAIN, COMPARED, THIN_TONGUE_MODELS
+from flapwing.validation.paper.spot_records import SpotChecks
 from flapwing.validation.text import percent
 
 REGIONS_LISTED = 8
@@ -125,40 +126,44 @@ def _regions(record: dict, model: str, reference: str) -> list[str]:
     return lines or ["- none"]
 
 
-def _spot_table(spot: dict) -> list[str]:
+def _scientific(value: float | None) -> str:
+    return "–" if value is None else f"{value:.1e}"
+
+
+def _spot_table(spot: SpotChecks) -> list[str]:
     lines = [
         "| N | points | max rel. error of max\\|μ\\| (all / resolved) | median | "
         "truncation alone, max | over 1e-3 (all / resolved) | verdicts agree (near boundary) | "
         "Magnus not converged |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for n, record in spot["by_segments"].items():
-        if not record["points"]:
+    for n, record in spot.by_segments.items():
+        if not record.points:
             continue
-        resolved = record["resolved"]
+        every, resolved = record.errors, record.resolved
         lines.append(
-            f"| {n} | {record['points']} | {record['max_relative_error']:.1e} / "
-            f"{resolved.get('max_relative_error', float('nan')):.1e} | "
-            f"{record['median_relative_error']:.1e} | {record['max_truncation_error']:.1e} | "
-            f"{record['over_tolerance']} / {resolved.get('over_tolerance', 0)} | "
-            f"{record['verdicts_agree']} of {record['points']} "
-            f"({record['near_boundary_agree']} of {record['near_boundary']}) | "
-            f"{record['unconverged_magnus']} |"
+            f"| {n} | {record.points} | {every.max_relative_error:.1e} / "
+            f"{_scientific(resolved.max_relative_error)} | "
+            f"{every.median_relative_error:.1e} | {every.max_truncation_error:.1e} | "
+            f"{every.over_tolerance} / {resolved.over_tolerance} | "
+            f"{record.verdicts_agree} of {record.points} "
+            f"({record.near_boundary_agree} of {record.near_boundary}) | "
+            f"{record.unconverged_magnus} |"
         )
-    if spot["stepped"]:
+    if spot.stepped:
         lines += [
             "",
             "| Φ, s | MuJoCo time-stepped map at h ω_max = 1.5 / 0.75 / 0.375 | limit in h | "
             "continuous | difference | rollouts: growth per period | time-stepped: ln max\\|μ\\| |",
             "|---|---|---|---|---|---|---|",
         ]
-        for p in spot["stepped"]:
-            values = " / ".join(f"{v:.6f}" for v in p["stepped"])
+        for p in spot.stepped:
+            values = " / ".join(f"{v:.6f}" for v in p.stepped)
             lines.append(
-                f"| {p['phi_deg']:g}°, {p['s']:.3f} | {values} | {p['stepped_limit']:.6f} | "
-                f"{p['continuous']:.6f} | {p['stepped_limit_error']:.1e} | "
-                f"{p['rollout_growth']:.6f} ± {p['rollout_uncertainty']:.1e} | "
-                f"{p['stepped_growth']:.6f} |"
+                f"| {p.phi_deg:g}°, {p.s:.3f} | {values} | {p.stepped_limit:.6f} | "
+                f"{p.continuous:.6f} | {p.stepped_limit_error:.1e} | "
+                f"{p.rollout_growth:.6f} ± {p.rollout_uncertainty:.1e} | "
+                f"{p.stepped_growth:.6f} |"
             )
     return lines
 

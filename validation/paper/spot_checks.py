@@ -57,6 +57,13 @@ from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.solvers.extrapolation import richardson
 from flapwing.modal.solvers.resolution import RESOLVED_MAX_MULTIPLIER
 from flapwing.validation.crosscheck.chain_points import STEP_LADDER, chain_multiplier, rollout_fit
+from flapwing.validation.paper.spot_records import (
+    SpotChecks,
+    SpotPoint,
+    SpotSummary,
+    SteppedCheck,
+    relative_difference,
+)
 from flapwing.validation.runs.sweep import WorkItem, key_digest, stored_value
 
 # The reference must be well inside the 1e-3 truncation target: a hundredth of it.
@@ -64,7 +71,6 @@ MAGNUS_TOLERANCE = 1e-5
 # 1024 left the deepest N = 20 points (max|mu| ~ 1e100..1e160) at 2e-5..9e-5; 4096 steps cost
 # 2.4 s there (about a minute for the one deep point at N = 40; resolved points stop by 512)
 MAX_MAGNUS_STEPS = 4096
-TRUNCATION_TOLERANCE = 1e-3  # relative, on max|mu| (the reduction's target)
 # Deep points for the second N are taken up to this first-N max|mu|: the whole chain grows
 # faster with N (at Phi = 154.5 deg, s = 1/30, Theta = 120 deg 1e145 at N = 20, beyond 1e308 at
 # N = 40, where its one-period map overflows float64)
@@ -448,10 +454,6 @@ def spot_items(
     return items
 
 
-def _relative(value: float, reference: float) -> float:
-    return abs(value - reference) / reference
-
-
 def compare(
     results: dict,
     wing: WingDefinition,
@@ -460,7 +462,7 @@ def compare(
     plan: SpotPlan,
     epsilon: float = INSTABILITY_EPSILON,
     fluid: ChainFluid | None = None,
-) -> dict:
+) -> SpotChecks:
     """The spot checks of one Theta against the reduced diagrams.
 
     Parameters
@@ -479,15 +481,9 @@ def compare(
 
     Returns
     -------
-    dict
-        ``points``: one entry per checked point and N (Phi, s, N, the reduced diagram's
-        value, the whole chain's, the truncation at equal Magnus steps, their relative
-        errors, verdicts, near a boundary of that N's diagram (at the filled points of an
-        adaptive mesh, of the ladder's verdict), the Magnus record);
-        ``by_segments``: per N the count, max and median relative errors, how many exceed
-        TRUNCATION_TOLERANCE and the verdict agreement, all and away from boundaries;
-        ``stepped``: per stepped point the time-stepped values, their limit in h and the
-        rollouts.
+    SpotChecks
+        Every checked point and N (at the filled points of an adaptive mesh, near a boundary
+        of the ladder's verdict), per N their summary, and the time-stepped points.
     """
     from flapwing.modal.diagram import near_boundary
 
@@ -507,44 +503,19 @@ def compare(
             record = stored_value(results, spot_key("continuous", theta, phi, s, n, tag))
             reduced = float(diagram.max_multiplier[row, column])
             point = (phi, s, n, bool(near[row, column]), bool(resolved[row, column]))
-            rows.append(_point_row(point, reduced, record, epsilon))
+            rows.append(SpotPoint.compared(point, reduced, record, epsilon))
         points += rows
-        by_segments[str(n)] = summarise(rows)
+        by_segments[n] = SpotSummary.of(rows)
     stepped = []
     first = segments[0]
     for row, column in [] if fluid else time_stepped_points(strokes, ratios, plan, first_values):
         phi, s = float(strokes[column]), float(ratios[row])
         reduced = float(diagrams[first].max_multiplier[row, column])
         stepped.append(_stepped_entry(results, (theta, phi, s, first), (tag, stepped_tag), reduced))
-    return {"points": points, "by_segments": by_segments, "stepped": stepped}
+    return SpotChecks(points=points, by_segments=by_segments, stepped=stepped)
 
 
-def _point_row(point: tuple, reduced: float, record: dict, epsilon: float) -> dict:
-    """One spot check's row of :func:`compare`: ``point`` is (Phi, s, N, near, resolved)."""
-    phi, s, n, near, resolved = point
-    whole = record["max_multiplier"]
-    return {
-        "phi_deg": phi,
-        "s": s,
-        "segments": n,
-        "reduced_diagram": reduced,
-        "whole_chain": whole,
-        "reduced_magnus": record["reduced_magnus"],
-        "relative_error": _relative(reduced, whole),
-        "truncation_error": _relative(record["reduced_magnus"], whole),
-        "growth_error": abs(math.log(reduced) - math.log(whole)) / max(math.log(whole), epsilon),
-        "reduced_unstable": bool(reduced > 1.0 + epsilon),
-        "whole_unstable": bool(whole > 1.0 + epsilon),
-        "near_boundary": near,
-        "resolved": resolved,
-        "magnus_steps": record["magnus_steps"],
-        "magnus_error": record["magnus_error"],
-        "magnus_converged": record["magnus_converged"],
-        "seconds": record["seconds"],
-    }
-
-
-def _stepped_entry(results: dict, point: tuple, tags: tuple, reduced: float) -> dict:
+def _stepped_entry(results: dict, point: tuple, tags: tuple, reduced: float) -> SteppedCheck:
     """One time-stepped point of :func:`compare`: ``point`` is (Theta, Phi, s, N)."""
     theta, phi, s, first = point
     tag, stepped_tag = tags
@@ -555,22 +526,22 @@ def _stepped_entry(results: dict, point: tuple, tags: tuple, reduced: float) -> 
     limit, order, observed = richardson(values, STEPPED_FALLBACK_ORDER)
     continuous = stored_value(results, spot_key("continuous", theta, phi, s, first, tag))
     rollout = stored_value(results, spot_key("rollout", theta, phi, s, first, stepped_tag))
-    return {
-        "phi_deg": phi,
-        "s": s,
-        "segments": first,
-        "h_omega_max": list(STEP_LADDER),
-        "stepped": values,
-        "stepped_limit": limit,
-        "order": order,
-        "order_observed": observed,
-        "continuous": continuous["max_multiplier"],
-        "stepped_limit_error": _relative(limit, continuous["max_multiplier"]),
-        "reduced_diagram": reduced,
-        "rollout_growth": rollout["growth_per_period"],
-        "rollout_uncertainty": rollout["uncertainty"],
-        "stepped_growth": math.log(values[0]),
-    }
+    return SteppedCheck(
+        phi_deg=phi,
+        s=s,
+        segments=first,
+        h_omega_max=list(STEP_LADDER),
+        stepped=values,
+        stepped_limit=limit,
+        order=order,
+        order_observed=observed,
+        continuous=continuous["max_multiplier"],
+        stepped_limit_error=relative_difference(limit, continuous["max_multiplier"]),
+        reduced_diagram=reduced,
+        rollout_growth=rollout["growth_per_period"],
+        rollout_uncertainty=rollout["uncertainty"],
+        stepped_growth=math.log(values[0]),
+    )
 
 
 def _segment_verdicts(diagram) -> np.ndarray:
@@ -578,50 +549,3 @@ def _segment_verdicts(diagram) -> np.ndarray:
     if "computed" not in diagram.arrays:
         return diagram.unstable
     return np.where(diagram.arrays["computed"], diagram.unstable, diagram.arrays["ladder_unstable"])
-
-
-def summarise(rows: list) -> dict:
-    """Counts and errors of a list of spot-check rows (:func:`compare`).
-
-    Parameters
-    ----------
-    rows : list of dict
-        With ``relative_error``, ``truncation_error``, ``growth_error``, the verdicts,
-        ``near_boundary`` and ``whole_chain``.
-
-    Returns
-    -------
-    dict
-        ``points``, ``max_relative_error``, ``median_relative_error``,
-        ``max_truncation_error``, ``over_tolerance`` (relative error above
-        TRUNCATION_TOLERANCE), ``verdicts_agree``, ``near_boundary``,
-        ``near_boundary_agree``, ``unconverged_magnus``, and the same errors restricted to
-        the points the chain diagram marks resolved (``resolved``;
-        mjcf.diagrams.ladder.resolved_points), where max|mu| is a converged number and
-        its relative error a meaningful measure; ``{"points": 0}`` for an empty list.
-    """
-    if not rows:
-        return {"points": 0}
-
-    def errors(selected):
-        if not selected:
-            return {"points": 0}
-        relative = [r["relative_error"] for r in selected]
-        return {
-            "points": len(selected),
-            "max_relative_error": max(relative),
-            "median_relative_error": float(np.median(relative)),
-            "max_truncation_error": max(r["truncation_error"] for r in selected),
-            "max_growth_error": max(r["growth_error"] for r in selected),
-            "over_tolerance": sum(e > TRUNCATION_TOLERANCE for e in relative),
-        }
-
-    near = [r for r in rows if r["near_boundary"]]
-    return {
-        **errors(rows),
-        "verdicts_agree": sum(r["reduced_unstable"] == r["whole_unstable"] for r in rows),
-        "near_boundary": len(near),
-        "near_boundary_agree": sum(r["reduced_unstable"] == r["whole_unstable"] for r in near),
-        "unconverged_magnus": sum(not r["magnus_converged"] for r in rows),
-        "resolved": errors([r for r in rows if r["resolved"]]),
-    }

@@ -74,20 +74,19 @@ def spot_table(entries: list) -> list[str]:
         "|---|---|---|---|---|---|---|---|",
     ]
     for e in entries:
-        for n, s in e.spot_checks["by_segments"].items():
-            if not s["points"]:
+        for n, s in e.spot_checks.by_segments.items():
+            if not s.points:
                 continue
-            r = s["resolved"]
+            r = s.resolved
             errors = (
-                f"{_number(r.get('max_relative_error'))} / "
-                f"{_number(r.get('median_relative_error'))}"
-                if r["points"]
+                f"{_number(r.max_relative_error)} / {_number(r.median_relative_error)}"
+                if r.points
                 else "–"
             )
             lines.append(
-                f"| {e.wing} | {e.theta_deg:g}° | {n} | {s['points']} | "
-                f"{s['verdicts_agree']} | {r['points']} | {errors} | "
-                f"{_number(r.get('max_truncation_error'))} |"
+                f"| {e.wing} | {e.theta_deg:g}° | {n} | {s.points} | "
+                f"{s.verdicts_agree} | {r.points} | {errors} | "
+                f"{_number(r.max_truncation_error)} |"
             )
     return lines
 

@@ -18,6 +18,7 @@ import numpy as np
 from flapwing.modal.definition.conditions import INSTABILITY_EPSILON
 from flapwing.modal.diagram import StabilityDiagram, paper_axes, run_locally
 from flapwing.validation.paper import agreement, spot_checks
+from flapwing.validation.paper.spot_records import SpotChecks
 from flapwing.validation.runs.sweep import ResultStore, run_sweep
 
 from . import families, margins, mass_ratio
@@ -76,7 +77,7 @@ class ThetaEntry:
     chain_resolved_fraction : float or None
     elapsed_seconds : dict of str to float or None
         Per panel, as its diagram recorded it.
-    spot_checks : dict
+    spot_checks : SpotChecks
         validation.paper.spot_checks.compare of the chain's reduced diagrams in air.
     """
 
@@ -88,7 +89,7 @@ class ThetaEntry:
     modal_air_vs_chain_air: dict
     chain_resolved_fraction: float | None
     elapsed_seconds: dict[str, float | None]
-    spot_checks: dict
+    spot_checks: SpotChecks
 
 
 @dataclass(frozen=True)
@@ -183,7 +184,7 @@ class StudyDiagrams:
 
 
 def theta_entry(
-    wing: StudyWing, theta: float, diagrams: dict, settings: AirStudySettings, spot: dict
+    wing: StudyWing, theta: float, diagrams: dict, settings: AirStudySettings, spot: SpotChecks
 ) -> ThetaEntry:
     """The judgements of one wing and Theta (module docstring).
 
@@ -194,7 +195,7 @@ def theta_entry(
     diagrams : dict of str to StabilityDiagram
         Keyed by diagrams.PANELS.
     settings : AirStudySettings
-    spot : dict
+    spot : SpotChecks
         The spot checks' comparison (validation.paper.spot_checks.compare).
 
     Returns
