@@ -139,3 +139,31 @@ def test_references_are_reused_from_an_earlier_output_folder(quick, tmp_path):
     assert again["references"]["computed"] == 0
     assert again["references"]["reused"] == first["references"]["computed"] > 0
     assert again["classes"] == first["classes"]
+
+
+def test_mujoco_benchmark_times_both_maps_and_agrees_with_itself(tmp_path):
+    # The MuJoCo part's records at small N (the real run is N = 20, 40, 80: minutes). The two
+    # linearised maps of the same chain must agree to MuJoCo's step error: both are set at
+    # h omega_max = 1.5 (mjcf/chain/timestep.py), so h omega_1 grows as N falls; the difference
+    # is 5e-7 relative at N = 20 (docs/results/benchmark_mujoco.json) and 1.6e-4 measured at
+    # N = 4, and 1e-3 bounds it with room. The Python loop and mujoco.rollout run the same
+    # rollouts, so both times are positive and the speed-up is their ratio.
+    from flapwing.validation.benchmark.chain import run_mujoco_benchmark
+
+    out = tmp_path / "benchmark_mujoco.json"
+    report = run_mujoco_benchmark(
+        segments=(4,), batch=2, loop_sample=1, out=out, continuous_only=(6,)
+    )
+    assert [case.segments for case in report.cases] == [4, 6]
+    small, continuous_only = report.cases
+    assert small.nv == 2 * 4 + 2 and continuous_only.nv == 2 * 6 + 2  # two hinges a segment
+    stepped = small.stepped.max_multiplier
+    assert abs(stepped - small.continuous.max_multiplier) <= 1e-3 * stepped
+    assert small.stepped.rollouts == 32
+    rollouts = small.rollouts
+    assert rollouts.python_loop_seconds > 0 and rollouts.mujoco_rollout_seconds > 0
+    assert rollouts.speedup == rollouts.python_loop_seconds / rollouts.mujoco_rollout_seconds
+    assert continuous_only.stepped is None and continuous_only.rollouts is None
+    stored = _strict(out.read_text())
+    assert stored["benchmark"]["cases"][1]["continuous"]["magnus_steps"] >= 128
+    assert "mujoco" in stored["provenance"]["software"]

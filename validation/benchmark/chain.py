@@ -1,9 +1,16 @@
-"""``flapwing benchmark --part mujoco``: the chain's monodromy and rollout costs, same run."""
+"""``flapwing benchmark --part mujoco``: the chain's monodromy and rollout costs, same run.
+
+The results are typed records: per N a :class:`ChainCost` (the continuous-time map's
+:class:`ContinuousMapCost`, and at the smaller N MuJoCo's time-stepped map's
+:class:`SteppedMapCost` and the rollouts' :class:`RolloutCost`), all in a
+:class:`MujocoBenchmark`, serialised by modal.results.to_json.
+"""
 
 from __future__ import annotations
 
 import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +20,169 @@ from flapwing.modal.provenance import provenance
 from flapwing.modal.results import write_json_atomic
 
 
+@dataclass(frozen=True)
+class ContinuousMapCost:
+    """The continuous-time map of one chain (mj_inverse derivatives and Magnus).
+
+    Attributes
+    ----------
+    seconds : float
+        Wall time of identification and integration.
+    identify_seconds : float
+        Of which the identification.
+    max_multiplier : float
+    magnus_relative_error : float
+        The Magnus steps' own relative error estimate.
+    magnus_steps : int
+    """
+
+    seconds: float
+    identify_seconds: float
+    max_multiplier: float
+    magnus_relative_error: float
+    magnus_steps: int
+
+
+@dataclass(frozen=True)
+class SteppedMapCost:
+    """MuJoCo's time-stepped map by central differences of whole-period rollouts.
+
+    Attributes
+    ----------
+    seconds : float
+    rollouts : int
+        One-period rollouts it took (8 N: two per degree of freedom and sign).
+    steps_per_period : int
+    timestep : float
+        MuJoCo's step, s.
+    max_multiplier : float
+    """
+
+    seconds: float
+    rollouts: int
+    steps_per_period: int
+    timestep: float
+    max_multiplier: float
+
+
+@dataclass(frozen=True)
+class RolloutCost:
+    """A batch of one-period rollouts: a Python loop of mj_step against mujoco.rollout.
+
+    Attributes
+    ----------
+    batch : int
+        Rollouts in the batch.
+    loop_sample : int
+        Rollouts the Python loop actually ran (its time is scaled to ``batch``).
+    python_loop_seconds : float
+    mujoco_rollout_seconds : float
+        mujoco.rollout on all cores.
+    speedup : float
+        python_loop_seconds / mujoco_rollout_seconds.
+    """
+
+    batch: int
+    loop_sample: int
+    python_loop_seconds: float
+    mujoco_rollout_seconds: float
+    speedup: float
+
+
+@dataclass(frozen=True)
+class ChainCost:
+    """The costs of one chain of N segments.
+
+    Attributes
+    ----------
+    segments : int
+    nv : int
+        MuJoCo's degrees of freedom.
+    continuous : ContinuousMapCost
+    stepped : SteppedMapCost or None
+        None at a ``continuous_only`` N.
+    rollouts : RolloutCost or None
+        Likewise.
+    load_average_after : list of float
+        os.getloadavg() after this N.
+    """
+
+    segments: int
+    nv: int
+    continuous: ContinuousMapCost
+    stepped: SteppedMapCost | None
+    rollouts: RolloutCost | None
+    load_average_after: list[float]
+
+
+@dataclass(frozen=True)
+class MujocoBenchmark:
+    """The whole MuJoCo benchmark.
+
+    Attributes
+    ----------
+    cpus : int
+    load_average_at_start : list of float
+    condition : str
+        The point and kinematics every N is run at.
+    cases : list of ChainCost
+    """
+
+    cpus: int
+    load_average_at_start: list[float]
+    condition: str
+    cases: list[ChainCost]
+
+
+def _continuous_cost(chain, condition, kinematics) -> ContinuousMapCost:
+    from flapwing.mjcf.linear.continuous import continuous_monodromy
+
+    started = time.perf_counter()
+    continuous = continuous_monodromy(chain, condition, kinematics)
+    return ContinuousMapCost(
+        seconds=time.perf_counter() - started,
+        identify_seconds=continuous.extra["identify_seconds"],
+        max_multiplier=continuous.max_multiplier,
+        magnus_relative_error=continuous.extra["magnus_relative_error"],
+        magnus_steps=continuous.extra["magnus_steps"],
+    )
+
+
+def _stepped_cost(motion) -> SteppedMapCost:
+    from flapwing.mjcf.linear.stepped import linearized_monodromy
+
+    started = time.perf_counter()
+    result = linearized_monodromy(motion)
+    return SteppedMapCost(
+        seconds=time.perf_counter() - started,
+        rollouts=8 * motion.chain.layout.segments,
+        steps_per_period=motion.steps_per_period,
+        timestep=motion.timestep,
+        max_multiplier=result.max_multiplier,
+    )
+
+
+def _rollout_cost(motion, batch: int, loop_sample: int) -> RolloutCost:
+    import mujoco
+    from flapwing.mjcf.chain.rollouts import run_rollouts
+
+    model, forces, start = motion.chain.model, motion.one_period_forces(), motion.initial_state()
+    data = mujoco.MjData(model)
+    started = time.perf_counter()
+    for _ in range(loop_sample):
+        mujoco.mj_setState(model, data, start, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        for k in range(motion.steps_per_period):
+            data.qfrc_applied[:] = forces[k]
+            mujoco.mj_step(model, data)
+    loop_seconds = (time.perf_counter() - started) * batch / loop_sample
+    started = time.perf_counter()
+    run_rollouts(motion, np.repeat(start[None], batch, axis=0), periods=1)
+    rollout_seconds = time.perf_counter() - started
+    return RolloutCost(
+        batch, loop_sample, loop_seconds, rollout_seconds, loop_seconds / rollout_seconds
+    )
+
+
 def run_mujoco_benchmark(
     segments=(20, 40),
     batch: int = 64,
@@ -20,7 +190,7 @@ def run_mujoco_benchmark(
     out: Path | None = None,
     continuous_only=(80,),
     progress=None,
-) -> dict:
+) -> MujocoBenchmark:
     """Cost of one linearised monodromy and of 64 one-period rollouts (Python loop, mujoco.rollout).
 
     Two monodromies per N: MuJoCo's time-stepped map by central differences of whole-period
@@ -47,83 +217,39 @@ def run_mujoco_benchmark(
 
     Returns
     -------
-    dict
+    MujocoBenchmark
         The report (also written to ``out``).
     """
-    import mujoco
     from flapwing.mjcf.chain.model import build_chain
     from flapwing.mjcf.chain.motion import PrescribedMotion
-    from flapwing.mjcf.chain.rollouts import run_rollouts
-    from flapwing.mjcf.linear.continuous import continuous_monodromy
-    from flapwing.mjcf.linear.stepped import linearized_monodromy
 
     condition = FlightCondition(*REFERENCE_POINT)
     wing = baseline(cg_offset=0.0, centroid_offset=0.0)
-    report = {
-        "machine": {"cpus": os.cpu_count(), "load_average_at_start": list(os.getloadavg())},
-        "condition": "bending-lag, Phi = 180, s = 0.873, Theta = 0",
-        "cases": [],
-    }
     progress = progress or (lambda _message: None)
-    for count in segments:
-        progress(f"MuJoCo N = {count}: time-stepped and continuous-time maps, rollouts")
+    load_at_start = list(os.getloadavg())
+    cases = []
+    for count in (*segments, *continuous_only):
+        stepped = count not in continuous_only
+        parts = "time-stepped and continuous-time maps, rollouts" if stepped else "continuous map"
+        progress(f"MuJoCo N = {count}: {parts}")
         chain = build_chain(wing, count, condition.cantilever_frequency_ratio)
-        motion = PrescribedMotion(chain, condition, wing.kinematics)
-        forces = motion.one_period_forces()
-        start = motion.initial_state()
-        started = time.perf_counter()
-        result = linearized_monodromy(motion)
-        monodromy_seconds = time.perf_counter() - started
-        started = time.perf_counter()
-        continuous = continuous_monodromy(chain, condition, wing.kinematics)
-        continuous_seconds = time.perf_counter() - started
-
-        data = mujoco.MjData(chain.model)
-        started = time.perf_counter()
-        for _ in range(loop_sample):
-            mujoco.mj_setState(chain.model, data, start, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-            for k in range(motion.steps_per_period):
-                data.qfrc_applied[:] = forces[k]
-                mujoco.mj_step(chain.model, data)
-        loop_seconds = (time.perf_counter() - started) * batch / loop_sample
-        started = time.perf_counter()
-        run_rollouts(motion, np.repeat(start[None], batch, axis=0), periods=1)
-        rollout_seconds = time.perf_counter() - started
-        report["cases"].append(
-            {
-                "segments": count,
-                "nv": chain.model.nv,
-                "steps_per_period": motion.steps_per_period,
-                "timestep": motion.timestep,
-                "linearized_monodromy_seconds": monodromy_seconds,
-                "linearized_rollouts": 8 * count,
-                "max_multiplier": result.max_multiplier,
-                "continuous_monodromy_seconds": continuous_seconds,
-                "continuous_max_multiplier": continuous.max_multiplier,
-                "continuous_magnus_relative_error": continuous.extra["magnus_relative_error"],
-                "continuous_magnus_steps": continuous.extra["magnus_steps"],
-                f"python_loop_{batch}_rollouts_seconds": loop_seconds,
-                f"mujoco_rollout_{batch}_rollouts_seconds": rollout_seconds,
-                "rollout_speedup": loop_seconds / rollout_seconds,
-                "load_average_after": list(os.getloadavg()),
-            }
+        motion = PrescribedMotion(chain, condition, wing.kinematics) if stepped else None
+        cases.append(
+            ChainCost(
+                segments=count,
+                nv=chain.model.nv,
+                stepped=_stepped_cost(motion) if stepped else None,
+                continuous=_continuous_cost(chain, condition, wing.kinematics),
+                rollouts=_rollout_cost(motion, batch, loop_sample) if stepped else None,
+                load_average_after=list(os.getloadavg()),
+            )
         )
-    for count in continuous_only:
-        progress(f"MuJoCo N = {count}: continuous-time map")
-        chain = build_chain(wing, count, condition.cantilever_frequency_ratio)
-        started = time.perf_counter()
-        continuous = continuous_monodromy(chain, condition, wing.kinematics)
-        report["cases"].append(
-            {
-                "segments": count,
-                "nv": chain.model.nv,
-                "continuous_monodromy_seconds": time.perf_counter() - started,
-                "continuous_max_multiplier": continuous.max_multiplier,
-                "continuous_magnus_relative_error": continuous.extra["magnus_relative_error"],
-                "continuous_identify_seconds": continuous.extra["identify_seconds"],
-                "load_average_after": list(os.getloadavg()),
-            }
-        )
+    report = MujocoBenchmark(
+        cpus=os.cpu_count(),
+        load_average_at_start=load_at_start,
+        condition="bending-lag, Phi = 180, s = 0.873, Theta = 0",
+        cases=cases,
+    )
     if out is not None:
-        write_json_atomic(out, {**report, "provenance": provenance()})
+        write_json_atomic(out, {"benchmark": report, "provenance": provenance()})
     return report
