@@ -14,6 +14,7 @@ from flapwing.validation.cli import main
 from flapwing.validation.paper import agreement, spot_checks
 from flapwing.validation.paper import fliers as flier_check
 from flapwing.validation.paper.check import THIN_TONGUE_MODELS
+from flapwing.validation.paper.check_records import ModelSummary, PaperCheckReport, ThetaCheck
 from flapwing.validation.paper.spot_records import TRUNCATION_TOLERANCE
 from flapwing.validation.runs.sweep import ResultStore, run_sweep
 
@@ -31,16 +32,16 @@ def _maps():
 def test_verdict_agreement_counts_far_and_near_points_by_hand():
     model, reference = _maps()
     result = agreement.verdict_agreement(model, reference)
-    far, near = result["far"], result["near"]
+    far, near = result.far, result.near
     # the one-row shift disagrees on row 2 (chain only) and row 8 (model only), 6 points each,
     # all next to a boundary; of the 5 x 5 block only its 3 x 3 interior is a cell away from
     # its edge
-    assert far["model_only"] == 9 and far["reference_only"] == 0
-    assert near["model_only"] == 6 + 16 and near["reference_only"] == 6
-    assert far["points"] + near["points"] == 400
-    assert far["agreement"] == pytest.approx((far["points"] - 9) / far["points"])
-    assert result["model_unstable"] == (36 + 25) / 400
-    assert result["agreement"] == (400 - 6 - 6 - 25) / 400
+    assert far.model_only == 9 and far.reference_only == 0
+    assert near.model_only == 6 + 16 and near.reference_only == 6
+    assert far.points + near.points == 400
+    assert far.agreement == pytest.approx((far.points - 9) / far.points)
+    assert result.model_unstable == (36 + 25) / 400
+    assert result.agreement == (400 - 6 - 6 - 25) / 400
 
 
 def test_agreement_fails_on_maps_of_other_shapes():
@@ -52,12 +53,12 @@ def test_disagreement_regions_give_phi_and_s_extents():
     model, reference = _maps()
     strokes, ratios = np.linspace(0.0, 190.0, 20), np.linspace(0.0, 3.8, 20)  # 10 deg, 0.2
     found = agreement.disagreement_regions(model, reference, strokes, ratios)
-    assert len(found["regions"]) == 1
-    region = found["regions"][0]
-    assert region["points"] == 25 and region["far_points"] == 9 and region["model_unstable"]
-    assert region["phi_deg"] == [120.0, 160.0]
-    assert region["s"] == pytest.approx([2.4, 3.2])
-    assert (found["small_regions"], found["small_points"]) == (2, 12)  # the two shifted rows
+    assert len(found.regions) == 1
+    region = found.regions[0]
+    assert region.points == 25 and region.far_points == 9 and region.model_unstable
+    assert region.phi_deg == [120.0, 160.0]
+    assert region.s == pytest.approx([2.4, 3.2])
+    assert (found.small_regions, found.small_points) == (2, 12)  # the two shifted rows
     text = agreement.describe_region(region, "paper", "chain")
     assert text.startswith("Φ 120–160°, s 2.40–3.20 (25 points, 9 away from boundaries)")
     assert text.endswith("paper unstable, chain stable")
@@ -144,13 +145,22 @@ def test_paper_check_adaptive_option_reaches_the_chain_diagrams_and_the_report()
     arguments = build_parser().parse_args(["paper-check", "--adaptive", "8"])
     assert command._settings(arguments).adaptive == AdaptiveMesh(8)
     assert command._settings(build_parser().parse_args(["paper-check"])).adaptive is None
-    report = {
-        "settings": {"adaptive": AdaptiveMesh(8).describe()},
-        "thetas": [{"theta_deg": 120.0, "models": {"chain": {"computed_fraction": 0.179}}}],
-    }
+    chain = ModelSummary("chain", 0.5, 1.0, computed_fraction=0.179)
+    nothing = agreement.Regions([], 0, 0)
+    same = agreement.verdict_agreement(np.zeros((3, 3), bool), np.zeros((3, 3), bool))
+    entry = ThetaCheck(
+        theta_deg=120.0,
+        models={"chain": chain},
+        **dict.fromkeys(("agreement", "mode_convergence", "thin_tongues"), {}),
+        **dict.fromkeys(("paper_wrong", "lag_kinematics", "section_residual"), nothing),
+        paper_wrong_causes={},
+        own_wing_corrected=same,
+        own_wing_corrected_regions=nothing,
+    )
+    report = PaperCheckReport(settings={"adaptive": AdaptiveMesh(8).describe()}, thetas=[entry])
     (note, _) = _adaptive_note(report)
     assert "every 8 points" in note and "17.90 % at Θ = 120°" in note
-    assert _adaptive_note({"settings": {"adaptive": None}, "thetas": []}) == []
+    assert _adaptive_note(PaperCheckReport(settings={"adaptive": None}, thetas=[])) == []
 
 
 def test_stepped_points_alternate_moderately_unstable_and_stable():
@@ -295,14 +305,14 @@ def test_thin_tongues_are_counted_by_tongue_and_by_point():
     reference[0:3, 5] = True  # D
     model[11, 9] = True  # spurious
     result = agreement.tongue_agreement(model, reference, ratios)
-    assert (result["reference_tongues"], result["found"], result["overlapped"]) == (3, 2, 1)
-    assert (result["model_tongues"], result["spurious"]) == (3, 1)
+    assert (result.reference_tongues, result.found, result.overlapped) == (3, 2, 1)
+    assert (result.model_tongues, result.spurious) == (3, 1)
     # widths per column in the band: A 4; B 1, 1, 1; C's band part 2, 2
-    assert result["width_cells"] == {"median": 1.5, "max": 4}
+    assert (result.width_cells.median, result.width_cells.max) == (1.5, 4)
     # by point: 72 in the band, of which A, A shifted, C's band part and the spurious cell
     # disagree (4 + 4 + 4 + 1); all but one next to a verdict change: (6, 11), whose 3 x 3
     # neighbourhood, clipped at the mesh edge, lies inside C
-    points = result["points"]
-    assert points["far"]["points"] + points["near"]["points"] == 72
-    assert points["far"]["agree"] + points["near"]["agree"] == 72 - 13
-    assert points["far"]["points"] - points["far"]["agree"] == 1
+    far, near = result.far, result.near
+    assert far.points + near.points == 72
+    assert far.agree + near.agree == 72 - 13
+    assert far.differ == 1

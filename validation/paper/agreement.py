@@ -7,9 +7,15 @@ verdict, so agreement is counted apart there and away from boundaries
 (docs/derivations/where_the_paper_is_wrong.md, section 3). The regions where two diagrams disagree are
 the 8-connected components of the disagreeing points, each described by its extent in Phi
 and s and by which diagram calls it unstable.
+
+The results are typed records: :class:`VerdictAgreement` (with a :class:`PointCounts` away
+from boundaries and one near them), :class:`Regions` of :class:`Region`, and
+:class:`TongueAgreement`.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from flapwing.modal.diagram import near_boundary
@@ -17,7 +23,149 @@ from flapwing.modal.diagram import near_boundary
 MIN_REGION_POINTS = 10  # a component smaller than this is a sliver along a tongue edge
 
 
-def verdict_agreement(model: np.ndarray, reference: np.ndarray) -> dict:
+@dataclass(frozen=True)
+class PointCounts:
+    """Verdict agreement over a set of mesh points.
+
+    Attributes
+    ----------
+    points : int
+    agree : int
+        Points where the two verdicts agree.
+    agreement : float or None
+        agree / points (None when there are no points).
+    model_only : int
+        Points the model calls unstable and the reference stable.
+    reference_only : int
+        The other way round.
+    """
+
+    points: int
+    agree: int
+    agreement: float | None
+    model_only: int
+    reference_only: int
+
+    @property
+    def differ(self) -> int:
+        """Points where the verdicts differ."""
+        return self.points - self.agree
+
+
+def _counts(model: np.ndarray, reference: np.ndarray, where: np.ndarray) -> PointCounts:
+    points, agree = int(where.sum()), int((model == reference)[where].sum())
+    return PointCounts(
+        points=points,
+        agree=agree,
+        agreement=agree / points if points else None,
+        model_only=int((model & ~reference)[where].sum()),
+        reference_only=int((~model & reference)[where].sum()),
+    )
+
+
+@dataclass(frozen=True)
+class VerdictAgreement:
+    """Agreement of two verdict maps (:func:`verdict_agreement`).
+
+    Attributes
+    ----------
+    model_unstable, reference_unstable : float
+        Fractions of the mesh unstable.
+    agreement : float
+        Fraction of the mesh where the verdicts agree.
+    far, near : PointCounts
+        Away from both diagrams' boundaries and near them.
+    """
+
+    model_unstable: float
+    reference_unstable: float
+    agreement: float
+    far: PointCounts
+    near: PointCounts
+
+
+@dataclass(frozen=True)
+class Region:
+    """A connected region where two verdict maps differ.
+
+    Attributes
+    ----------
+    points : int
+    phi_deg, s : list of float
+        [min, max] over the region.
+    model_unstable : bool
+        True: the model calls it unstable and the reference stable.
+    far_points : int
+        Of its points, those away from both diagrams' boundaries.
+    """
+
+    points: int
+    phi_deg: list[float]
+    s: list[float]
+    model_unstable: bool
+    far_points: int
+
+
+@dataclass(frozen=True)
+class Regions:
+    """The regions where two verdict maps differ (:func:`disagreement_regions`).
+
+    Attributes
+    ----------
+    regions : list of Region
+        Of at least ``min_points`` points, largest first.
+    small_regions, small_points : int
+        The count and points of the smaller ones (slivers along tongue edges).
+    """
+
+    regions: list[Region]
+    small_regions: int
+    small_points: int
+
+
+@dataclass(frozen=True)
+class TongueWidths:
+    """Widths in s of the reference tongues, in mesh cells (None without tongues).
+
+    Attributes
+    ----------
+    median : float or None
+    max : int or None
+    """
+
+    median: float | None
+    max: int | None
+
+
+@dataclass(frozen=True)
+class TongueAgreement:
+    """Agreement in the thin-tongue band, by tongue and by point (:func:`tongue_agreement`).
+
+    Attributes
+    ----------
+    min_ratio : float
+        The band is s > min_ratio.
+    reference_tongues, found, overlapped : int
+        The reference's tongues, those the widened model meets and those it meets unwidened.
+    model_tongues, spurious : int
+        The model's tongues, and those no widened reference unstable point meets.
+    far, near : PointCounts
+        Point agreement inside the band, away from boundaries and near them.
+    width_cells : TongueWidths
+    """
+
+    min_ratio: float
+    reference_tongues: int
+    found: int
+    overlapped: int
+    model_tongues: int
+    spurious: int
+    far: PointCounts
+    near: PointCounts
+    width_cells: TongueWidths
+
+
+def verdict_agreement(model: np.ndarray, reference: np.ndarray) -> VerdictAgreement:
     """Agreement of two verdict maps, overall, away from boundaries and near them.
 
     Parameters
@@ -27,11 +175,7 @@ def verdict_agreement(model: np.ndarray, reference: np.ndarray) -> dict:
 
     Returns
     -------
-    dict
-        ``model_unstable``, ``reference_unstable`` (fractions of the mesh); ``agreement``
-        (fraction of the mesh); ``far`` and ``near``, each with ``points``, ``agree``,
-        ``agreement`` (None when there are no points), ``model_only`` (model unstable,
-        reference stable) and ``reference_only``.
+    VerdictAgreement
 
     Raises
     ------
@@ -42,22 +186,13 @@ def verdict_agreement(model: np.ndarray, reference: np.ndarray) -> dict:
     if model.shape != reference.shape:
         raise ValueError(f"verdict maps of shapes {model.shape} and {reference.shape}")
     near = near_boundary(model) | near_boundary(reference)
-    result = {
-        "model_unstable": float(model.mean()),
-        "reference_unstable": float(reference.mean()),
-        "agreement": float((model == reference).mean()),
-    }
-    for name, where in (("far", ~near), ("near", near)):
-        points = int(where.sum())
-        agree = int((model == reference)[where].sum())
-        result[name] = {
-            "points": points,
-            "agree": agree,
-            "agreement": agree / points if points else None,
-            "model_only": int((model & ~reference)[where].sum()),
-            "reference_only": int((~model & reference)[where].sum()),
-        }
-    return result
+    return VerdictAgreement(
+        model_unstable=float(model.mean()),
+        reference_unstable=float(reference.mean()),
+        agreement=float((model == reference).mean()),
+        far=_counts(model, reference, ~near),
+        near=_counts(model, reference, near),
+    )
 
 
 def disagreement_regions(
@@ -66,7 +201,7 @@ def disagreement_regions(
     flap_strokes_deg: np.ndarray,
     ratios: np.ndarray,
     min_points: int = MIN_REGION_POINTS,
-) -> dict:
+) -> Regions:
     """The connected regions where two verdict maps differ, largest first.
 
     Parameters
@@ -80,11 +215,7 @@ def disagreement_regions(
 
     Returns
     -------
-    dict
-        ``regions``: list of dicts with ``points``, ``phi_deg`` and ``s`` ([min, max] of
-        the region), ``model_unstable`` (True: the model calls it unstable and the
-        reference stable), ``far_points`` (of them away from both diagrams' boundaries);
-        ``small_regions`` and ``small_points``: the count and points of the others.
+    Regions
     """
     from scipy.ndimage import find_objects, label
 
@@ -103,28 +234,27 @@ def disagreement_regions(
             rows, columns = np.nonzero(inside)
             rows, columns = rows + box[0].start, columns + box[1].start
             regions.append(
-                {
-                    "points": points,
-                    "phi_deg": [
+                Region(
+                    points=points,
+                    phi_deg=[
                         float(flap_strokes_deg[columns.min()]),
                         float(flap_strokes_deg[columns.max()]),
                     ],
-                    "s": [float(ratios[rows.min()]), float(ratios[rows.max()])],
-                    "model_unstable": kind,
-                    "far_points": int((~near[rows, columns]).sum()),
-                }
+                    s=[float(ratios[rows.min()]), float(ratios[rows.max()])],
+                    model_unstable=kind,
+                    far_points=int((~near[rows, columns]).sum()),
+                )
             )
-    regions.sort(key=lambda region: -region["points"])
-    return {"regions": regions, "small_regions": small, "small_points": small_points}
+    regions.sort(key=lambda region: -region.points)
+    return Regions(regions=regions, small_regions=small, small_points=small_points)
 
 
-def describe_region(region: dict, model: str, reference: str) -> str:
+def describe_region(region: Region, model: str, reference: str) -> str:
     """One line for a region of :func:`disagreement_regions`.
 
     Parameters
     ----------
-    region : dict
-        One entry of ``regions``.
+    region : Region
     model, reference : str
         The names of the two diagrams.
 
@@ -134,11 +264,11 @@ def describe_region(region: dict, model: str, reference: str) -> str:
         E.g. ``"Phi 60-180 deg, s 0.70-1.10 (312 points, 280 away from boundaries):
         paper stable, chain unstable"``.
     """
-    (phi_low, phi_high), (s_low, s_high) = region["phi_deg"], region["s"]
-    unstable, stable = (model, reference) if region["model_unstable"] else (reference, model)
+    (phi_low, phi_high), (s_low, s_high) = region.phi_deg, region.s
+    unstable, stable = (model, reference) if region.model_unstable else (reference, model)
     return (
-        f"Φ {phi_low:g}–{phi_high:g}°, s {s_low:.2f}–{s_high:.2f} ({region['points']} points, "
-        f"{region['far_points']} away from boundaries): {unstable} unstable, {stable} stable"
+        f"Φ {phi_low:g}–{phi_high:g}°, s {s_low:.2f}–{s_high:.2f} ({region.points} points, "
+        f"{region.far_points} away from boundaries): {unstable} unstable, {stable} stable"
     )
 
 
@@ -182,7 +312,7 @@ def tongue_agreement(
     reference: np.ndarray,
     ratios: np.ndarray,
     min_ratio: float = THIN_TONGUE_RATIO,
-) -> dict:
+) -> TongueAgreement:
     """Agreement in the thin-tongue band s > ``min_ratio``, by tongue and by point.
 
     A tongue is an 8-connected region of unstable points inside the band (a tongue that
@@ -204,11 +334,10 @@ def tongue_agreement(
 
     Returns
     -------
-    dict
-        ``reference_tongues``, ``found``, ``overlapped``, ``model_tongues``, ``spurious``;
-        ``points`` (:func:`verdict_agreement` restricted to the band: ``far`` and ``near``
-        counts and agreements) and ``width_cells`` (the median and largest width in s of the
-        reference tongues, in mesh cells, over the columns they cover).
+    TongueAgreement
+        The point counts are :func:`verdict_agreement`'s restricted to the band; the widths
+        are the median and largest width in s of the reference tongues, in mesh cells, over
+        the columns they cover.
     """
     from scipy.ndimage import binary_dilation, label
 
@@ -230,30 +359,18 @@ def tongue_agreement(
         not ((model_labels == index) & widened_reference).any()
         for index in range(1, model_count + 1)
     )
-    return {
-        "min_ratio": float(min_ratio),
-        "reference_tongues": int(count),
-        "found": int(found),
-        "overlapped": int(overlapped),
-        "model_tongues": int(model_count),
-        "spurious": int(spurious),
-        "points": _band_points(model, reference, band),
-        "width_cells": {
-            "median": float(np.median(widths)) if widths else None,
-            "max": int(max(widths)) if widths else None,
-        },
-    }
-
-
-def _band_points(model: np.ndarray, reference: np.ndarray, band: np.ndarray) -> dict:
-    """Point agreement inside ``band``, away from boundaries and near them."""
     near = near_boundary(model) | near_boundary(reference)
-    points = {}
-    for name, where in (("far", band & ~near), ("near", band & near)):
-        total, agree = int(where.sum()), int((model == reference)[where].sum())
-        points[name] = {
-            "points": total,
-            "agree": agree,
-            "agreement": agree / total if total else None,
-        }
-    return points
+    return TongueAgreement(
+        min_ratio=float(min_ratio),
+        reference_tongues=int(count),
+        found=int(found),
+        overlapped=int(overlapped),
+        model_tongues=int(model_count),
+        spurious=int(spurious),
+        far=_counts(model, reference, band & ~near),
+        near=_counts(model, reference, band & near),
+        width_cells=TongueWidths(
+            median=float(np.median(widths)) if widths else None,
+            max=int(max(widths)) if widths else None,
+        ),
+    )

@@ -36,6 +36,13 @@ from flapwing.modal.results import to_json
 from flapwing.validation.crosscheck.cases import ModalVariant
 from flapwing.validation.paper import agreement, spot_checks, spot_records
 from flapwing.validation.paper import fliers as flier_check
+from flapwing.validation.paper.check_records import (
+    CauseCount,
+    ModelSummary,
+    PaperCheckReport,
+    ThetaCheck,
+)
+from flapwing.validation.paper.fliers import HawkmothCheck
 
 THETAS = (0.0, 60.0, 120.0, 150.0)
 DEFAULT_GRID = 121
@@ -374,7 +381,7 @@ def segment_diagrams(out: Path, theta: float, segments: tuple) -> dict[int, Stab
     return {n: StabilityDiagram.load(folder / f"chain_N{n}.npz") for n in segments}
 
 
-def attribution(diagrams: dict) -> dict:
+def attribution(diagrams: dict) -> dict[str, CauseCount]:
     """Why the paper's verdict (2 + 1 modes as printed) differs from the chain's.
 
     Parameters
@@ -384,9 +391,9 @@ def attribution(diagrams: dict) -> dict:
 
     Returns
     -------
-    dict
-        Per cause of CAUSES (by its text): ``far`` and ``near`` point counts (near: within
-        one cell of a boundary of the paper's or the chain's diagram).
+    dict of str to CauseCount
+        Per cause of CAUSES (by its text): the point counts far from and near (within one
+        cell of) a boundary of the paper's or the chain's diagram.
     """
     from flapwing.modal.diagram import near_boundary
 
@@ -394,12 +401,14 @@ def attribution(diagrams: dict) -> dict:
     cause = agreement.attribute_steps([diagrams[k].unstable for k in LADDER], reference)
     near = near_boundary(diagrams["printed"].unstable) | near_boundary(reference)
     return {
-        text: {"far": int(((cause == k) & ~near).sum()), "near": int(((cause == k) & near).sum())}
+        text: CauseCount(
+            far=int(((cause == k) & ~near).sum()), near=int(((cause == k) & near).sum())
+        )
         for k, text in CAUSES.items()
     }
 
 
-def thin_tongues(diagrams: dict, chain, ratios) -> dict:
+def thin_tongues(diagrams: dict, chain, ratios) -> dict[str, agreement.TongueAgreement]:
     """THIN_TONGUE_MODELS against the chain, and 2 + 1 against its converged modes, by tongue.
 
     Parameters
@@ -413,7 +422,7 @@ def thin_tongues(diagrams: dict, chain, ratios) -> dict:
 
     Returns
     -------
-    dict
+    dict of str to TongueAgreement
         agreement.tongue_agreement per model, and ``printed-vs-converged``.
     """
     report = {
@@ -426,7 +435,7 @@ def thin_tongues(diagrams: dict, chain, ratios) -> dict:
     return report
 
 
-def theta_report(theta: float, diagrams: dict, settings: PaperCheckSettings) -> dict:
+def theta_report(theta: float, diagrams: dict, settings: PaperCheckSettings) -> ThetaCheck:
     """The measured numbers of one Theta (no spot checks, no fliers).
 
     Parameters
@@ -438,59 +447,54 @@ def theta_report(theta: float, diagrams: dict, settings: PaperCheckSettings) -> 
 
     Returns
     -------
-    dict
-        ``models`` (label, unstable fraction, seconds), ``agreement`` (each compared model
-        against the chain), ``mode_convergence``, ``thin_tongues`` (THIN_TONGUE_MODELS
-        against the chain and the printed model against its converged modes, by tongue
-        and by point in s > 1.5: agreement.tongue_agreement), ``paper_wrong`` (the printed model's
-        regions against the chain and their attribution), ``lag_kinematics``
-        (the paper's v = 0 against the chain, like with like), ``section_residual``,
-        ``paper_against_own_wing_corrected``.
+    ThetaCheck
+        Without ``spot_checks``, ``fliers`` and ``hawkmoth`` (run_paper_check adds them).
     """
     chain = diagrams[CHAIN]
     strokes, ratios = chain.flap_strokes_deg, chain.ratios
-    labels = {v.key: v.label for v in modal_models(settings.modes, settings.check_modes)}
-    labels[CHAIN] = f"chain, N = {'/'.join(str(n) for n in settings.segments)} extrapolated"
-    models = {
-        key: {
-            "label": labels[key],
-            "unstable_fraction": float(d.unstable.mean()),
-            "seconds": float(d.metadata.get("elapsed_seconds", 0.0)),
-        }
-        for key, d in diagrams.items()
-    }
-    models[CHAIN]["observed_order_fraction"] = chain.metadata["extrapolation"]["observed_fraction"]
-    models[CHAIN]["computed_fraction"] = chain.metadata.get("computed_fraction", 1.0)
 
     def regions(key, reference=CHAIN):
         return agreement.disagreement_regions(
             diagrams[key].unstable, diagrams[reference].unstable, strokes, ratios
         )
 
-    return {
-        "theta_deg": float(theta),
-        "models": models,
-        "agreement": {
-            key: agreement.verdict_agreement(diagrams[key].unstable, chain.unstable)
-            for key in COMPARED
-        },
-        "mode_convergence": {
-            key: agreement.verdict_agreement(
-                diagrams[key].unstable, diagrams[f"{key}-check"].unstable
-            )
-            for key in ("paper", "section")
-        },
-        "thin_tongues": thin_tongues(diagrams, chain, ratios),
-        "paper_wrong": {**regions("printed"), "attribution": attribution(diagrams)},
-        "lag_kinematics": regions("paper"),
-        "section_residual": regions("section"),
-        "paper_against_own_wing_corrected": {
-            **agreement.verdict_agreement(
-                diagrams["printed"].unstable, diagrams["section-printed"].unstable
-            ),
-            **regions("printed", "section-printed"),
-        },
+    def agree(key, reference):
+        return agreement.verdict_agreement(diagrams[key].unstable, diagrams[reference].unstable)
+
+    return ThetaCheck(
+        theta_deg=float(theta),
+        models=_model_summaries(diagrams, settings),
+        agreement={key: agree(key, CHAIN) for key in COMPARED},
+        mode_convergence={key: agree(key, f"{key}-check") for key in ("paper", "section")},
+        thin_tongues=thin_tongues(diagrams, chain, ratios),
+        paper_wrong=regions("printed"),
+        paper_wrong_causes=attribution(diagrams),
+        lag_kinematics=regions("paper"),
+        section_residual=regions("section"),
+        own_wing_corrected=agree("printed", "section-printed"),
+        own_wing_corrected_regions=regions("printed", "section-printed"),
+    )
+
+
+def _model_summaries(diagrams: dict, settings: PaperCheckSettings) -> dict[str, ModelSummary]:
+    """Each diagram's label, unstable fraction and time; the chain's extrapolation shares."""
+    chain = diagrams[CHAIN]
+    labels = {v.key: v.label for v in modal_models(settings.modes, settings.check_modes)}
+    labels[CHAIN] = f"chain, N = {'/'.join(str(n) for n in settings.segments)} extrapolated"
+    models = {
+        key: ModelSummary(
+            label=labels[key],
+            unstable_fraction=float(d.unstable.mean()),
+            seconds=float(d.metadata.get("elapsed_seconds", 0.0)),
+        )
+        for key, d in diagrams.items()
     }
+    models[CHAIN] = replace(
+        models[CHAIN],
+        observed_order_fraction=chain.metadata["extrapolation"]["observed_fraction"],
+        computed_fraction=chain.metadata.get("computed_fraction", 1.0),
+    )
+    return models
 
 
 def hawkmoth_report(
@@ -500,7 +504,7 @@ def hawkmoth_report(
     out: Path,
     runner=run_locally,
     progress: Progress | None = None,
-) -> dict:
+) -> HawkmothCheck:
     """The hawkmoth example over Manduca's box at one Theta (validation/paper/fliers.py).
 
     Parameters
@@ -515,8 +519,8 @@ def hawkmoth_report(
 
     Returns
     -------
-    dict
-        ``models`` (key to label) and ``verdicts`` (flier_check.judge_hawkmoth).
+    HawkmothCheck
+        The models (key to label) and their verdicts (flier_check.judge_hawkmoth).
     """
     from flapwing.modal.definition.damping import ModalDamping
 
@@ -541,7 +545,7 @@ def hawkmoth_report(
     )
     labels = {v.key: v.label for v in variants}
     labels[CHAIN] = "chain, undamped (the chain refuses the wing's 2 zeta I)"
-    return {"models": labels, "verdicts": flier_check.judge_hawkmoth(diagrams)}
+    return HawkmothCheck(models=labels, verdicts=flier_check.judge_hawkmoth(diagrams))
 
 
 def run_paper_check(
@@ -550,7 +554,7 @@ def run_paper_check(
     runner=run_locally,
     scheduler: str | None = None,
     progress: Progress | None = None,
-) -> tuple[dict, dict]:
+) -> tuple[PaperCheckReport, dict]:
     """Every diagram, spot check and judgement of a paper check.
 
     Parameters
@@ -566,9 +570,8 @@ def run_paper_check(
 
     Returns
     -------
-    report : dict
-        Strict-JSON-serialisable: ``settings``, ``thetas`` (per Theta: theta_report,
-        ``spot_checks``, ``fliers``, ``hawkmoth``).
+    report : PaperCheckReport
+        Strict-JSON-serialisable (modal.results.to_json).
     diagrams : dict of float to dict
         The diagrams per Theta, for the figures.
     """
@@ -593,19 +596,27 @@ def run_paper_check(
         items, ResultStore(out / "spot_checks.jsonl"), scheduler, progress=progress.items
     )
     hawkmoth = load_wing(settings.hawkmoth) if settings.hawkmoth else None
-    report = {"settings": _settings_record(settings), "thetas": []}
+    entries = []
     for theta in settings.thetas:
-        entry = theta_report(theta, diagrams[theta], settings)
-        entry["spot_checks"] = spot_checks.compare(
-            results, wing, theta, segment_diagrams(out, theta, settings.segments), settings.spot
+        entries.append(
+            replace(
+                theta_report(theta, diagrams[theta], settings),
+                spot_checks=spot_checks.compare(
+                    results,
+                    wing,
+                    theta,
+                    segment_diagrams(out, theta, settings.segments),
+                    settings.spot,
+                ),
+                fliers=flier_check.judge_fliers(
+                    {k: diagrams[theta][k] for k in (*COMPARED, CHAIN)}
+                ),
+                hawkmoth=None
+                if hawkmoth is None
+                else hawkmoth_report(hawkmoth, theta, settings, out, runner, progress),
+            )
         )
-        entry["fliers"] = flier_check.judge_fliers(
-            {k: diagrams[theta][k] for k in (*COMPARED, CHAIN)}
-        )
-        if hawkmoth is not None:
-            entry["hawkmoth"] = hawkmoth_report(hawkmoth, theta, settings, out, runner, progress)
-        report["thetas"].append(entry)
-    return report, diagrams
+    return PaperCheckReport(settings=_settings_record(settings), thetas=entries), diagrams
 
 
 def _settings_record(settings: PaperCheckSettings) -> dict:

@@ -47,7 +47,7 @@ def draw_difference(ax, model, chain, name: str) -> None:
     """
     a, b = model.unstable, chain.unstable
     codes = np.where(a & b, 1, np.where(a, 2, np.where(b, 3, 0)))
-    far = agreement.verdict_agreement(a, b)["far"]["agreement"]
+    far = agreement.verdict_agreement(a, b).far.agreement
     _categorical(
         ax,
         chain,
@@ -100,12 +100,12 @@ def theta_figure(theta: float, diagrams: dict, labels: dict, path: Path) -> None
     plotting.save_figure(fig, path)
 
 
-def spot_figure(report: dict, path: Path) -> None:
+def spot_figure(report, path: Path) -> None:
     """Relative error of the reduced diagrams' max|mu| against the whole chain, every Theta.
 
     Parameters
     ----------
-    report : dict
+    report : PaperCheckReport
         The paper check's report.
     path : Path
         The PNG.
@@ -113,8 +113,8 @@ def spot_figure(report: dict, path: Path) -> None:
     fig, axes = plotting.figure_grid(1, 1, width=6.0, height=4.0)
     ax = axes[0, 0]
     markers = {20: "o", 40: "s", 80: "^"}
-    for entry in report["thetas"]:
-        points = entry["spot_checks"].points
+    for entry in report.thetas:
+        points = entry.spot_checks.points
         for n in sorted({p.segments for p in points}):
             rows = [p for p in points if p.segments == n]
             ax.scatter(
@@ -122,7 +122,7 @@ def spot_figure(report: dict, path: Path) -> None:
                 [max(p.relative_error, 1e-16) for p in rows],
                 s=12,
                 marker=markers.get(n, "x"),
-                label=f"Θ = {entry['theta_deg']:g}°, N = {n}",
+                label=f"Θ = {entry.theta_deg:g}°, N = {n}",
                 alpha=0.7,
             )
     ax.axhline(1e-3, color="k", linewidth=0.8, linestyle="--")

@@ -14,11 +14,14 @@ small mesh: as the file gives it (4 + 2 modes, the paper's lag kinematics, dampe
 with like (k_A = 0, e_A = e) with section-rigid lag kinematics at converged modes, undamped
 and damped; and the chain, undamped, because the chain has joint damping only and refuses
 a wing whose definition carries the paper's 2 zeta I (mjcf/chain/damping.py).
+
+The verdicts are typed records: :class:`FlierVerdict` per flier, :class:`HawkmothVerdict` per
+model of a :class:`HawkmothCheck`.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +32,64 @@ from flapwing.validation.crosscheck.cases import ModalVariant
 
 MANDUCA = next(f for f in TABLE_1 if f.name == "Manduca sexta")
 HAWKMOTH_MESH = (11, 9)  # Phi and s points over Manduca's box: 0.5 deg and 0.05 apart
+
+
+@dataclass(frozen=True)
+class FlierVerdict:
+    """One flier of Table 1 on the diagrams of one Theta.
+
+    Attributes
+    ----------
+    name : str
+    phi_deg : list of float
+        Its range of Phi.
+    s : list or None
+        Its range of s (None where Table 1 gives none).
+    points : int
+        Mesh points in its box (0: not judged).
+    unstable : dict of str to float or None
+        By model key, the unstable fraction of the box (None: not judged).
+    note : str
+        Why it was not judged, or empty.
+    """
+
+    name: str
+    phi_deg: list[float]
+    s: list | None
+    points: int
+    unstable: dict[str, float | None]
+    note: str
+
+
+@dataclass(frozen=True)
+class HawkmothVerdict:
+    """One model over Manduca's box.
+
+    Attributes
+    ----------
+    unstable : float
+        The unstable fraction of the box.
+    max_multiplier : list of float
+        The smallest and largest max|mu| over the box.
+    """
+
+    unstable: float
+    max_multiplier: list[float]
+
+
+@dataclass(frozen=True)
+class HawkmothCheck:
+    """The hawkmoth example at one Theta.
+
+    Attributes
+    ----------
+    models : dict of str to str
+        Model key to label.
+    verdicts : dict of str to HawkmothVerdict
+    """
+
+    models: dict[str, str]
+    verdicts: dict[str, HawkmothVerdict]
 
 
 def flier_box(flier: Flier, strokes: np.ndarray, ratios: np.ndarray) -> np.ndarray | None:
@@ -64,7 +125,7 @@ def _band(axis: np.ndarray, low: float, high: float) -> np.ndarray:
     return inside
 
 
-def judge_fliers(diagrams: dict) -> list:
+def judge_fliers(diagrams: dict) -> list[FlierVerdict]:
     """Every flier of Table 1 on the diagrams of one Theta.
 
     Parameters
@@ -74,29 +135,27 @@ def judge_fliers(diagrams: dict) -> list:
 
     Returns
     -------
-    list of dict
-        Per flier: ``name``, ``phi_deg``, ``s`` (its ranges; None where not given),
-        ``points`` (mesh points in the box, 0 when not judged), ``unstable`` (by model key:
-        the unstable fraction of the box, or None), ``note``.
+    list of FlierVerdict
+        In Table 1's order.
     """
     first = next(iter(diagrams.values()))
     entries = []
     for flier in TABLE_1:
         box = flier_box(flier, first.flap_strokes_deg, first.ratios)
-        entry = {
-            "name": flier.name,
-            "phi_deg": list(flier.flap_stroke_deg),
-            "s": None
-            if flier.cantilever_frequency_ratio is None
-            else list(flier.cantilever_frequency_ratio),
-            "points": 0 if box is None else int(box.sum()),
-            "unstable": {
-                key: None if box is None else float(d.unstable[box].mean())
-                for key, d in diagrams.items()
-            },
-            "note": "not judged: Table 1 gives no s in the plotted range" if box is None else "",
-        }
-        entries.append(entry)
+        ratio = flier.cantilever_frequency_ratio
+        entries.append(
+            FlierVerdict(
+                name=flier.name,
+                phi_deg=list(flier.flap_stroke_deg),
+                s=None if ratio is None else list(ratio),
+                points=0 if box is None else int(box.sum()),
+                unstable={
+                    key: None if box is None else float(d.unstable[box].mean())
+                    for key, d in diagrams.items()
+                },
+                note="not judged: Table 1 gives no s in the plotted range" if box is None else "",
+            )
+        )
     return entries
 
 
@@ -165,7 +224,7 @@ def hawkmoth_mesh() -> tuple[np.ndarray, np.ndarray]:
     )
 
 
-def judge_hawkmoth(diagrams: dict) -> dict:
+def judge_hawkmoth(diagrams: dict) -> dict[str, HawkmothVerdict]:
     """The hawkmoth's verdicts over Manduca's box, by model key.
 
     Parameters
@@ -175,15 +234,14 @@ def judge_hawkmoth(diagrams: dict) -> dict:
 
     Returns
     -------
-    dict
-        Per model key: ``unstable`` (fraction of the box), ``max_multiplier`` (largest and
-        smallest over the box).
+    dict of str to HawkmothVerdict
+        By model key.
     """
     return {
-        key: {
-            "unstable": float(d.unstable.mean()),
-            "max_multiplier": [float(d.max_multiplier.min()), float(d.max_multiplier.max())],
-        }
+        key: HawkmothVerdict(
+            unstable=float(d.unstable.mean()),
+            max_multiplier=[float(d.max_multiplier.min()), float(d.max_multiplier.max())],
+        )
         for key, d in diagrams.items()
     }
 

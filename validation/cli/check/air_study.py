@@ -157,7 +157,7 @@ def run(args) -> int:
             out / "report.md", air_report.markdown(report, written) + markdown_footer()
         )
     for entry in report.entries:
-        far = entry.modal_air_vs_chain_air["far"]["agreement"]
+        far = entry.modal_air_vs_chain_air.far.agreement
         far_text = "no points" if far is None else f"{100 * far:.2f} %"
         print(
             f"{entry.wing}, Θ = {entry.theta_deg:g}°: air "

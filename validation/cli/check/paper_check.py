@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
 from flapwing.modal.definition import quantities as qty
 from flapwing.modal.definition.errors import ParameterError
@@ -235,23 +237,23 @@ def run(args) -> int:
             )
             return 130
         bar.close()
-        labels = {k: v["label"] for k, v in report["thetas"][0]["models"].items()}
+        labels = {k: v.label for k, v in report.thetas[0].models.items()}
         for theta in settings.thetas:
             paper_check_figures.theta_figure(
                 theta, diagrams[theta], labels, out / f"theta{theta:g}.png"
             )
         paper_check_figures.spot_figure(report, out / "spot_checks.png")
-        write_json_atomic(out / "report.json", {**report, "provenance": provenance()})
+        write_json_atomic(out / "report.json", {**asdict(report), "provenance": provenance()})
         write_text_atomic(
             out / "report.md", paper_check_report.markdown(report) + markdown_footer()
         )
-    for entry in report["thetas"]:
-        section, paper = entry["agreement"]["section"], entry["agreement"]["paper"]
-        chain = entry["models"]["chain"]["unstable_fraction"]
+    for entry in report.thetas:
+        section, paper = entry.agreement["section"], entry.agreement["paper"]
+        chain = entry.models["chain"].unstable_fraction
         print(
-            f"Θ = {entry['theta_deg']:g}°: chain {100 * chain:.1f} % unstable; away from "
-            f"boundaries section-rigid vs chain {percent(section['far']['agreement'])}, "
-            f"paper v = 0 vs chain {percent(paper['far']['agreement'])}"
+            f"Θ = {entry.theta_deg:g}°: chain {100 * chain:.1f} % unstable; away from "
+            f"boundaries section-rigid vs chain {percent(section.far.agreement)}, "
+            f"paper v = 0 vs chain {percent(paper.far.agreement)}"
         )
     print(f"{out / 'report.md'}, {out / 'report.json'}")
     return 0

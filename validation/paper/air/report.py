@@ -57,11 +57,11 @@ def agreement_table(entries: list) -> list[str]:
     ]
     for e in entries:
         a = e.modal_air_vs_chain_air
-        far, near = a["far"], a["near"]
+        far, near = a.far, a.near
         lines.append(
-            f"| {e.wing} | {e.theta_deg:g}° | {percent(a['agreement'])} | "
-            f"{percent(far['agreement'])} ({far['points']}) | {far['model_only']} / "
-            f"{far['reference_only']} | {percent(near['agreement'])} ({near['points']}) |"
+            f"| {e.wing} | {e.theta_deg:g}° | {percent(a.agreement)} | "
+            f"{percent(far.agreement)} ({far.points}) | {far.model_only} / "
+            f"{far.reference_only} | {percent(near.agreement)} ({near.points}) |"
         )
     return lines
 
@@ -104,7 +104,7 @@ def mass_ratio_lines(summaries: dict) -> list[str]:
         lines.append(
             f"| {key} | {_number(media['air'])} | {_number(media['helium'])} | "
             f"{_number(media['water'])} | {percent(s.vacuum_unstable_fraction)} | "
-            f"{percent(agreement['agreement'])} ({percent(agreement['far']['agreement'])}) |"
+            f"{percent(agreement.agreement)} ({percent(agreement.far.agreement)}) |"
         )
     return lines
 

@@ -72,7 +72,7 @@ class ThetaEntry:
     families : FamilySummary
     tongues : list of Tongue
         The vacuum tongues, largest first.
-    modal_air_vs_chain_air : dict
+    modal_air_vs_chain_air : VerdictAgreement
         validation.paper.agreement.verdict_agreement of modal (model) against chain (reference).
     chain_resolved_fraction : float or None
     elapsed_seconds : dict of str to float or None
@@ -86,7 +86,7 @@ class ThetaEntry:
     unstable_fraction: dict[str, float]
     families: families.FamilySummary
     tongues: list[families.Tongue]
-    modal_air_vs_chain_air: dict
+    modal_air_vs_chain_air: agreement.VerdictAgreement
     chain_resolved_fraction: float | None
     elapsed_seconds: dict[str, float | None]
     spot_checks: SpotChecks
@@ -108,7 +108,7 @@ class MassRatioSummary:
     vacuum_unstable_fraction : float
     operating_ratio : float
         The wing file's s = f_w1/f.
-    chain_agreement : dict
+    chain_agreement : VerdictAgreement
         verdict_agreement of the modal verdicts on the chain's sub-mesh against the chain's.
     """
 
@@ -119,7 +119,7 @@ class MassRatioSummary:
     unstable_fraction: list[float]
     vacuum_unstable_fraction: float
     operating_ratio: float
-    chain_agreement: dict
+    chain_agreement: agreement.VerdictAgreement
 
 
 @dataclass(frozen=True)
@@ -327,7 +327,9 @@ def _mass_ratio(wing: StudyWing, settings: mass_ratio.MassRatioSettings, out: Pa
     return (modal, chain, media), summary
 
 
-def sub_mesh_agreement(modal: mass_ratio.MassRatioDiagram, chain: mass_ratio.MassRatioDiagram):
+def sub_mesh_agreement(
+    modal: mass_ratio.MassRatioDiagram, chain: mass_ratio.MassRatioDiagram
+) -> agreement.VerdictAgreement:
     """The modal verdicts at the chain's sub-mesh points against the chain's.
 
     Parameters
@@ -337,7 +339,7 @@ def sub_mesh_agreement(modal: mass_ratio.MassRatioDiagram, chain: mass_ratio.Mas
 
     Returns
     -------
-    dict
+    VerdictAgreement
         validation.paper.agreement.verdict_agreement (modal the model).
     """
     rows = [int(np.argmin(np.abs(modal.mass_ratios - mu))) for mu in chain.mass_ratios]
