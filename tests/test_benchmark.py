@@ -88,7 +88,7 @@ def test_quick_benchmark_numbers_are_sane(quick):
 
 def test_references_resume_from_the_output_folder(quick):
     # the same plan again: every reference is found in OUT/references_2_1.json
-    from dataclasses import replace
+    from dataclasses import asdict, replace
 
     from flapwing.modal.definition.wing import baseline
     from flapwing.modal.diagram import StabilityDiagram
@@ -99,7 +99,7 @@ def test_references_resume_from_the_output_folder(quick):
     plan = replace(BenchmarkPlan(), **QUICK, quiet=True)
     diagram = StabilityDiagram.load(out / "diagrams" / "2_1" / "diagram.npz")
     stiffness = PeriodicStiffness(baseline(), 120.0)
-    again = verdicts_against_dop853(plan, stiffness, diagram, (2, 1), out)
+    again = asdict(verdicts_against_dop853(plan, stiffness, diagram, (2, 1), out))
     first = _strict((out / "benchmark.json").read_text())["cases"][0]["dop853"]
     assert again["references"]["computed"] == 0 and first["references"]["computed"] > 0
     assert again["classes"] == first["classes"]
@@ -122,7 +122,7 @@ def test_references_are_reused_from_an_earlier_output_folder(quick, tmp_path):
     # --reuse-references OUT of an earlier run: its references_2_1.json (what the benchmark
     # writes) is found and every reference is reused, none computed (before, only
     # refs_NW_NG.json was looked for, and "0 reused")
-    from dataclasses import replace
+    from dataclasses import asdict, replace
 
     from flapwing.modal.definition.wing import baseline
     from flapwing.modal.diagram import StabilityDiagram
@@ -132,8 +132,10 @@ def test_references_are_reused_from_an_earlier_output_folder(quick, tmp_path):
     out = quick[0]
     plan = replace(BenchmarkPlan(), **QUICK, quiet=True, reuse_references=out)
     diagram = StabilityDiagram.load(out / "diagrams" / "2_1" / "diagram.npz")
-    again = verdicts_against_dop853(
-        plan, PeriodicStiffness(baseline(), 120.0), diagram, (2, 1), tmp_path
+    again = asdict(
+        verdicts_against_dop853(
+            plan, PeriodicStiffness(baseline(), 120.0), diagram, (2, 1), tmp_path
+        )
     )
     first = _strict((out / "benchmark.json").read_text())["cases"][0]["dop853"]
     assert again["references"]["computed"] == 0

@@ -12,6 +12,7 @@ them, and the resolved values at the points both resolve.
 
 from __future__ import annotations
 
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,11 @@ from flapwing.modal.diagram import StabilityDiagram, near_boundary, paper_axes
 from flapwing.modal.provenance import markdown_footer, provenance
 from flapwing.modal.results import write_json_atomic, write_text_atomic
 from flapwing.validation.benchmark.processes import run_process
+from flapwing.validation.benchmark.records import (
+    ChainDiagramBenchmark,
+    ReferenceComparison,
+    TimedDiagram,
+)
 
 THETA = 120.0
 REFERENCE_GRID = 121
@@ -51,7 +57,7 @@ def diagram_arguments(grid: int, folder: Path, adaptive: int | None = None) -> l
     return [*arguments, "--out", str(folder), "--quiet"]
 
 
-def timed_diagram(grid: int, folder: Path, adaptive: int | None, progress=None) -> dict:
+def timed_diagram(grid: int, folder: Path, adaptive: int | None, progress=None) -> TimedDiagram:
     """One whole diagram process: its command (output folder as DIR) and timing.
 
     Parameters
@@ -63,9 +69,8 @@ def timed_diagram(grid: int, folder: Path, adaptive: int | None, progress=None) 
 
     Returns
     -------
-    dict
-        validation.benchmark.processes.run_process's timing, ``command`` and ``resumed``
-        (the folder held an interrupted run's checkpoints: not a whole run's time).
+    TimedDiagram
+        Not yet compared with a reference.
     """
     arguments = diagram_arguments(grid, folder, adaptive)
     if progress is not None:
@@ -73,9 +78,16 @@ def timed_diagram(grid: int, folder: Path, adaptive: int | None, progress=None) 
     # a folder left by an interrupted benchmark is resumed: its time is not a whole run's
     resumed = Path(folder).exists()
     timing = run_process(arguments)
-    timing["command"] = "flapwing " + " ".join(arguments[:-3] + ["--out", "DIR"])
-    timing["resumed"] = resumed
-    return timing
+    diagram = StabilityDiagram.load(Path(folder) / "diagram.npz")
+    return TimedDiagram(
+        **asdict(timing),
+        grid=grid,
+        command="flapwing " + " ".join(arguments[:-3] + ["--out", "DIR"]),
+        resumed=resumed,
+        computed_fraction=diagram.metadata.get("computed_fraction", 1.0),
+        unstable_fraction=float(diagram.unstable.mean()),
+        elapsed_seconds=diagram.metadata["elapsed_seconds"],
+    )
 
 
 def _on_mesh(axis: np.ndarray, reference_axis: np.ndarray, name: str) -> np.ndarray:
@@ -87,7 +99,9 @@ def _on_mesh(axis: np.ndarray, reference_axis: np.ndarray, name: str) -> np.ndar
     return indices
 
 
-def compare_with_reference(diagram: StabilityDiagram, reference: StabilityDiagram) -> dict:
+def compare_with_reference(
+    diagram: StabilityDiagram, reference: StabilityDiagram
+) -> ReferenceComparison:
     """Verdicts and resolved values of ``diagram`` at the reference's mesh points.
 
     Parameters
@@ -99,11 +113,7 @@ def compare_with_reference(diagram: StabilityDiagram, reference: StabilityDiagra
 
     Returns
     -------
-    dict
-        ``points``; ``mismatches`` with ``near_boundaries`` and ``away_from_boundaries`` (of
-        the reference); ``mismatched_points`` (up to LISTED_MISMATCHES of
-        [Phi, s, reference unstable, computed here]); ``resolved_compared`` and
-        ``resolved_max_relative_difference`` (None if none).
+    ReferenceComparison
     """
     rows = _on_mesh(diagram.ratios, reference.ratios, "grid")
     columns = _on_mesh(diagram.flap_strokes_deg, reference.flap_strokes_deg, "grid")
@@ -119,16 +129,16 @@ def compare_with_reference(diagram: StabilityDiagram, reference: StabilityDiagra
          bool(computed[r, c])]
         for r, c in np.argwhere(mismatched)[:LISTED_MISMATCHES]
     ]  # fmt: skip
-    return {
-        "points": int(truth.size),
-        "mismatches": int(mismatched.sum()),
-        "near_boundaries": int((mismatched & near).sum()),
-        "away_from_boundaries": int((mismatched & ~near).sum()),
-        "points_away_from_boundaries": int((~near).sum()),
-        "mismatched_points": listed,
-        "resolved_compared": int(both.sum()),
-        "resolved_max_relative_difference": float(difference.max()) if difference.size else None,
-    }
+    return ReferenceComparison(
+        points=int(truth.size),
+        mismatches=int(mismatched.sum()),
+        near_boundaries=int((mismatched & near).sum()),
+        away_from_boundaries=int((mismatched & ~near).sum()),
+        points_away_from_boundaries=int((~near).sum()),
+        mismatched_points=listed,
+        resolved_compared=int(both.sum()),
+        resolved_max_relative_difference=float(difference.max()) if difference.size else None,
+    )
 
 
 def load_reference(folder: Path) -> StabilityDiagram:
@@ -159,7 +169,7 @@ def load_reference(folder: Path) -> StabilityDiagram:
 
 def run_chain_diagram_benchmark(
     grids, stride: int, out: Path, reference_folder: Path | None = None, progress=None
-) -> dict:
+) -> ChainDiagramBenchmark:
     """Time the adaptive chain diagrams of ``grids`` and compare each with the reference.
 
     Parameters
@@ -177,80 +187,80 @@ def run_chain_diagram_benchmark(
 
     Returns
     -------
-    dict
+    ChainDiagramBenchmark
         The report written to benchmark_chain.json.
     """
-    report = {
-        "theta_deg": THETA,
-        "segments": SEGMENTS,
-        "adaptive_stride": stride,
-        "adaptive_margin": AdaptiveMesh(stride).margin,
-        "oracle_modes": list(AdaptiveMesh(stride).oracle_modes),
-    }
+    timed_reference = None
     if reference_folder is None:
         reference_folder = out / f"reference_{REFERENCE_GRID}"
-        report["reference"] = timed_diagram(REFERENCE_GRID, reference_folder, None, progress)
-    else:
-        report["reference"] = {"reused": str(reference_folder)}
+        timed_reference = timed_diagram(REFERENCE_GRID, reference_folder, None, progress)
     reference = load_reference(reference_folder)
-    report["reference"]["elapsed_seconds"] = reference.metadata["elapsed_seconds"]
-    report["adaptive"] = []
+    adaptive = []
     for grid in grids:
         folder = out / f"adaptive_{grid}"
-        entry = {"grid": grid, **timed_diagram(grid, folder, stride, progress)}
+        timed = timed_diagram(grid, folder, stride, progress)
         diagram = StabilityDiagram.load(folder / "diagram.npz")
-        entry["computed_fraction"] = diagram.metadata["computed_fraction"]
-        entry["unstable_fraction"] = float(diagram.unstable.mean())
-        entry["against_reference"] = compare_with_reference(diagram, reference)
-        report["adaptive"].append(entry)
-    report["provenance"] = provenance()
+        adaptive.append(
+            replace(timed, against_reference=compare_with_reference(diagram, reference))
+        )
+    report = ChainDiagramBenchmark(
+        theta_deg=THETA,
+        segments=list(SEGMENTS),
+        adaptive_stride=stride,
+        adaptive_margin=AdaptiveMesh(stride).margin,
+        oracle_modes=list(AdaptiveMesh(stride).oracle_modes),
+        reference=timed_reference,
+        reused_reference=None if timed_reference else str(reference_folder),
+        reference_elapsed_seconds=reference.metadata["elapsed_seconds"],
+        adaptive=adaptive,
+        provenance=provenance(),
+    )
     write_json_atomic(out / "benchmark_chain.json", report)
     write_text_atomic(out / "benchmark_chain.md", markdown_table(report) + markdown_footer())
     return report
 
 
-def _minutes(timing: dict, key: str = "seconds") -> str:
-    seconds = timing[key]
+def _minutes(seconds: float, resumed: bool = False) -> str:
     shown = f"{seconds / 60:.1f} min" if seconds >= 100 else f"{seconds:.0f} s"
-    return f"{shown} (resumed)" if timing.get("resumed") else shown
+    return f"{shown} (resumed)" if resumed else shown
 
 
-def markdown_table(report: dict) -> str:
+def markdown_table(report: ChainDiagramBenchmark) -> str:
     """The report as a Markdown table (docs/results/benchmark_chain.md)."""
-    reference = report["reference"]
+    reference = report.reference
     lines = [
-        f"# Chain diagrams, Θ = {report['theta_deg']:g}°, N = 20/40/80, adaptive stride "
-        f"{report['adaptive_stride']}, margin {report['adaptive_margin']}, oracle "
-        f"{' + '.join(map(str, report['oracle_modes']))} modes",
+        f"# Chain diagrams, Θ = {report.theta_deg:g}°, N = 20/40/80, adaptive stride "
+        f"{report.adaptive_stride}, margin {report.adaptive_margin}, oracle "
+        f"{' + '.join(map(str, report.oracle_modes))} modes",
         "",
         "| diagram | wall | CPU | peak RSS | points computed | verdicts as the 121 × 121 "
         "reference | of which near its boundaries | resolved values, largest difference |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    if "reused" in reference:
+    if reference is None:
         lines.append(
             f"| {REFERENCE_GRID} × {REFERENCE_GRID}, every point (the reference, reused: its "
-            f"own {_minutes(reference, 'elapsed_seconds')} of computing) | – | – | – | 100 % | – "
-            "| – | – |"
+            f"own {_minutes(report.reference_elapsed_seconds)} of computing) | – | – | – | "
+            "100 % | – | – | – |"
         )
     else:
         lines.append(
             f"| {REFERENCE_GRID} × {REFERENCE_GRID}, every point (the reference) | "
-            f"{_minutes(reference)} | {_minutes(reference, 'cpu_seconds')} | "
-            f"{reference['peak_rss_mb']:.0f} MB | 100 % | – | – | – |"
+            f"{_minutes(reference.seconds, reference.resumed)} | "
+            f"{_minutes(reference.cpu_seconds, reference.resumed)} | "
+            f"{reference.peak_rss_mb:.0f} MB | 100 % | – | – | – |"
         )
-    for entry in report["adaptive"]:
-        against = entry["against_reference"]
-        agree = against["points"] - against["mismatches"]
-        worst = against["resolved_max_relative_difference"]
+    for entry in report.adaptive:
+        against = entry.against_reference
+        worst = against.resolved_max_relative_difference
         lines.append(
-            f"| {entry['grid']} × {entry['grid']}, adaptive | {_minutes(entry)} | "
-            f"{_minutes(entry, 'cpu_seconds')} | {entry['peak_rss_mb']:.0f} MB | "
-            f"{entry['computed_fraction'] * 100:.1f} % | {agree:,}/{against['points']:,} | "
-            f"{against['near_boundaries']} of {against['mismatches']} differing | "
-            f"{'–' if worst is None else f'{worst:.1e}'} ({against['resolved_compared']:,}) |"
+            f"| {entry.grid} × {entry.grid}, adaptive | {_minutes(entry.seconds, entry.resumed)} "
+            f"| {_minutes(entry.cpu_seconds, entry.resumed)} | {entry.peak_rss_mb:.0f} MB | "
+            f"{entry.computed_fraction * 100:.1f} % | {against.agree:,}/{against.points:,} | "
+            f"{against.near_boundaries} of {against.mismatches} differing | "
+            f"{'–' if worst is None else f'{worst:.1e}'} ({against.resolved_compared:,}) |"
         )
     lines += ["", "Commands (each a whole process):", ""]
-    commands = [reference.get("command")] + [e["command"] for e in report["adaptive"]]
+    commands = [reference.command if reference else None] + [e.command for e in report.adaptive]
     lines += [f"    {command}" for command in commands if command]
     return "\n".join(lines) + "\n"

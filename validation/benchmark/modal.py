@@ -57,6 +57,18 @@ from flapwing.modal.solvers.reference import reference_max_multiplier, reference
 from flapwing.modal.solvers.stiffness import PeriodicStiffness
 from flapwing.validation.benchmark.chain import run_mujoco_benchmark
 from flapwing.validation.benchmark.processes import load_average, run_process
+from flapwing.validation.benchmark.records import (
+    BenchmarkCase,
+    DiagramProcesses,
+    DiagramTiming,
+    Dop853Verdicts,
+    MethodVerdicts,
+    ModalBenchmark,
+    ReferenceTiming,
+    SolveIvpTiming,
+    SplittingTiming,
+    VerdictComparison,
+)
 from flapwing.validation.benchmark.report import markdown_report
 
 THETA = 120.0  # deg, the feathering stroke of the benchmark (README, Performance)
@@ -143,7 +155,7 @@ def _bar(plan: BenchmarkPlan, total: int, description: str, unit: str):
 
 
 # --- 1. whole processes --------------------------------------------------------------------
-def time_diagram_processes(plan: BenchmarkPlan, modes, folder: Path) -> tuple[dict, Path]:
+def time_diagram_processes(plan: BenchmarkPlan, modes, folder: Path) -> DiagramProcesses:
     """Cold and warm whole ``flapwing diagram`` processes of the adiabatic method.
 
     Parameters
@@ -155,8 +167,9 @@ def time_diagram_processes(plan: BenchmarkPlan, modes, folder: Path) -> tuple[di
 
     Returns
     -------
-    dict, Path
-        The timings and the diagram's .npz.
+    DiagramProcesses
+        The timings and the warm run's diagram (its path relative to ``folder``'s
+        grandparent, the output folder).
     """
     arguments = [
         "diagram",
@@ -170,16 +183,24 @@ def time_diagram_processes(plan: BenchmarkPlan, modes, folder: Path) -> tuple[di
         str(folder),
         "--quiet",
     ]
-    result = {"command": "flapwing " + " ".join(arguments[:-3] + ["--out", "DIR"])}
+    timings = {}
     with tempfile.TemporaryDirectory(prefix="flapwing-numba-") as cache:
         environment = {**os.environ, "NUMBA_CACHE_DIR": cache}
         for label in ("cold", "warm"):
             _stage(plan, f"benchmark {modes[0]}+{modes[1]}: flapwing diagram, {label} cache")
             timing = run_process(arguments, environment)
             metadata = StabilityDiagram.load(folder / "diagram.npz").metadata
-            timing["sweep_seconds"] = metadata["elapsed_seconds"]
-            result[label] = timing
-    return result, folder / "diagram.npz"
+            timings[label] = DiagramTiming(
+                **asdict(timing), sweep_seconds=metadata["elapsed_seconds"]
+            )
+    diagram = StabilityDiagram.load(folder / "diagram.npz")
+    return DiagramProcesses(
+        command="flapwing " + " ".join(arguments[:-3] + ["--out", "DIR"]),
+        **timings,
+        unstable_fraction=float(diagram.unstable.mean()),
+        mean_steps_per_period_of_K=float(np.abs(diagram.steps).mean()),
+        diagram=str((folder / "diagram.npz").relative_to(folder.parent.parent)),
+    )
 
 
 # --- 2. the splitting method -----------------------------------------------------------------
@@ -203,7 +224,9 @@ def stratified_columns(grid: int, count: int, rng: np.random.Generator) -> np.nd
     return np.array([rng.choice(band) for band in np.array_split(np.arange(grid), count)])
 
 
-def time_splitting(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, modes) -> dict:
+def time_splitting(
+    plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, modes
+) -> SplittingTiming:
     """The splitting method on the whole mesh or on sampled columns (module docstring).
 
     Parameters
@@ -216,7 +239,7 @@ def time_splitting(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
 
     Returns
     -------
-    dict
+    SplittingTiming
     """
     grid = plan.grid
     whole = sum(modes) <= WHOLE_MESH_SPLITTING or plan.splitting_columns >= grid
@@ -234,22 +257,24 @@ def time_splitting(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
     values, _ = max_multipliers(stiffness, strokes, ratios, settings)
     seconds = time.perf_counter() - started
     adiabatic = diagram.max_multiplier[:, columns].ravel()
-    return {
-        "scope": "whole mesh" if whole else "sampled columns",
-        "columns": columns.size,
-        "points": int(values.size),
-        "seconds": seconds,
-        "seconds_per_point": seconds / values.size,
-        "mesh_seconds": seconds * grid / columns.size,
-        "extrapolated": not whole,
-        "load_before": load_before,
-        "load_after": load_average(),
-        "against_adiabatic": compare_verdicts(adiabatic, values),
-    }
+    return SplittingTiming(
+        scope="whole mesh" if whole else "sampled columns",
+        columns=int(columns.size),
+        points=int(values.size),
+        seconds=seconds,
+        seconds_per_point=seconds / values.size,
+        mesh_seconds=seconds * grid / columns.size,
+        extrapolated=not whole,
+        load_before=load_before,
+        load_after=load_average(),
+        against_adiabatic=compare_verdicts(adiabatic, values),
+    )
 
 
 # --- 3. the plain solve_ivp loop ---------------------------------------------------------------
-def time_solve_ivp(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, modes) -> dict:
+def time_solve_ivp(
+    plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, modes
+) -> SolveIvpTiming:
     """A plain solve_ivp per point (DOP853, rtol 1e-10, 2 pi) on a random sample, extrapolated.
 
     Parameters
@@ -262,7 +287,7 @@ def time_solve_ivp(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
 
     Returns
     -------
-    dict
+    SolveIvpTiming
     """
     grid = plan.grid
     flat = _rng("ivp", modes).choice(grid * grid, size=min(plan.ivp_points, grid * grid))
@@ -276,16 +301,16 @@ def time_solve_ivp(plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, mo
         bar.update()
     seconds = time.perf_counter() - started
     bar.close()
-    return {
-        "points": int(flat.size),
-        "rtol": IVP_RTOL,
-        "seconds": seconds,
-        "seconds_per_point": seconds / flat.size,
-        "mesh_seconds": seconds / flat.size * grid * grid,
-        "processes": 1,
-        "load_before": load_before,
-        "load_after": load_average(),
-    }
+    return SolveIvpTiming(
+        points=int(flat.size),
+        rtol=IVP_RTOL,
+        seconds=seconds,
+        seconds_per_point=seconds / flat.size,
+        mesh_seconds=seconds / flat.size * grid * grid,
+        processes=1,
+        load_before=load_before,
+        load_after=load_average(),
+    )
 
 
 # --- 4. verdicts against DOP853 ------------------------------------------------------------------
@@ -464,7 +489,9 @@ def _reference(modes: tuple, phi: float, ratio: float) -> dict:
     return {"max_mu": float(moduli.max()), "seconds": time.perf_counter() - started}
 
 
-def compute_references(plan: BenchmarkPlan, cache: ReferenceCache, points, modes) -> dict:
+def compute_references(
+    plan: BenchmarkPlan, cache: ReferenceCache, points, modes
+) -> ReferenceTiming:
     """Every missing reference on all cores, each stored as it finishes.
 
     Parameters
@@ -477,11 +504,11 @@ def compute_references(plan: BenchmarkPlan, cache: ReferenceCache, points, modes
 
     Returns
     -------
-    dict
-        How many were computed, their wall time and mean time per point, loads.
+    ReferenceTiming
     """
     missing = {_key(p, s): (p, s) for p, s in points if cache.get(_key(p, s)) is None}
-    report = {"computed": len(missing), "load_before": load_average()}
+    reused = sum(_key(*p) in cache.reused and _key(*p) not in cache.values for p in set(points))
+    load_before, mean, workers = load_average(), None, 0
     started = time.perf_counter()
     if missing:
         workers = max(1, min(os.cpu_count() or 1, len(missing)))
@@ -498,15 +525,19 @@ def compute_references(plan: BenchmarkPlan, cache: ReferenceCache, points, modes
                 raise
             finally:
                 bar.close()
-        seconds = [cache.values[key]["seconds"] for key in missing]
-        report["mean_seconds_per_point"] = float(np.mean(seconds))
-        report["processes"] = workers
-    report["wall_seconds"] = time.perf_counter() - started
-    report["load_after"] = load_average()
-    return report
+        mean = float(np.mean([cache.values[key]["seconds"] for key in missing]))
+    return ReferenceTiming(
+        computed=len(missing),
+        reused=reused,
+        wall_seconds=time.perf_counter() - started,
+        mean_seconds_per_point=mean,
+        processes=workers,
+        load_before=load_before,
+        load_after=load_average(),
+    )
 
 
-def compare_verdicts(values, reference, epsilon: float = INSTABILITY_EPSILON) -> dict:
+def compare_verdicts(values, reference, epsilon: float = INSTABILITY_EPSILON) -> VerdictComparison:
     """Verdicts (Eq. 43) and max|mu| of ``values`` against ``reference`` at the same points.
 
     Parameters
@@ -518,26 +549,23 @@ def compare_verdicts(values, reference, epsilon: float = INSTABILITY_EPSILON) ->
 
     Returns
     -------
-    dict
-        points, unstable (by the reference), mismatches, the largest relative error of
-        max|mu| at reference-unstable points, and the largest max|mu| - 1 at
-        reference-stable points (round-off for a symplectic method).
+    VerdictComparison
     """
     values, reference = np.ravel(values), np.ravel(reference)
     unstable = reference > 1.0 + epsilon
     error = np.abs(values - reference)[unstable] / reference[unstable]
-    return {
-        "points": int(values.size),
-        "unstable": int(unstable.sum()),
-        "mismatches": int(((values > 1.0 + epsilon) != unstable).sum()),
-        "max_relative_error_unstable": float(error.max()) if error.size else None,
-        "max_excess_stable": float((values[~unstable] - 1.0).max()) if (~unstable).any() else None,
-    }
+    return VerdictComparison(
+        points=int(values.size),
+        unstable=int(unstable.sum()),
+        mismatches=int(((values > 1.0 + epsilon) != unstable).sum()),
+        max_relative_error_unstable=float(error.max()) if error.size else None,
+        max_excess_stable=float((values[~unstable] - 1.0).max()) if (~unstable).any() else None,
+    )
 
 
 def verdicts_against_dop853(
     plan: BenchmarkPlan, stiffness, diagram: StabilityDiagram, modes, out: Path
-) -> dict:
+) -> Dop853Verdicts:
     """The diagram's and the splitting method's verdicts against DOP853 (module docstring).
 
     Parameters
@@ -552,7 +580,7 @@ def verdicts_against_dop853(
 
     Returns
     -------
-    dict
+    Dop853Verdicts
     """
     classes = reference_points(plan, diagram, modes)
     thin_count = classes.pop("thin_in_diagram")
@@ -566,24 +594,23 @@ def verdicts_against_dop853(
     )
     points = [(strokes[c], ratios[r]) for where in classes.values() for r, c in where]
     timing = compute_references(plan, cache, points, modes)
-    timing["reused"] = sum(
-        _key(*p) in cache.reused and _key(*p) not in cache.values for p in set(points)
-    )
-    result = {"references": timing, "thin_tongue_points_in_diagram": thin_count, "classes": {}}
     settings = SolverSettings(method="splitting")
+    verdicts = {}
     for name, where in classes.items():
         rows, columns = where[:, 0], where[:, 1]
         reference = [cache.get(_key(strokes[c], ratios[r])) for r, c in zip(rows, columns)]
         splitting, _ = max_multipliers(stiffness, strokes[columns], ratios[rows], settings)
-        result["classes"][name] = {
-            "adiabatic": compare_verdicts(diagram.max_multiplier[rows, columns], reference),
-            "splitting": compare_verdicts(splitting, reference),
-        }
-    return result
+        verdicts[name] = MethodVerdicts(
+            adiabatic=compare_verdicts(diagram.max_multiplier[rows, columns], reference),
+            splitting=compare_verdicts(splitting, reference),
+        )
+    return Dop853Verdicts(
+        references=timing, thin_tongue_points_in_diagram=thin_count, classes=verdicts
+    )
 
 
 # --- the run -----------------------------------------------------------------------------------
-def benchmark_case(plan: BenchmarkPlan, modes, out: Path) -> dict:
+def benchmark_case(plan: BenchmarkPlan, modes, out: Path) -> BenchmarkCase:
     """Every part for one mode set (module docstring).
 
     Parameters
@@ -595,28 +622,23 @@ def benchmark_case(plan: BenchmarkPlan, modes, out: Path) -> dict:
 
     Returns
     -------
-    dict
+    BenchmarkCase
     """
     folder = out / "diagrams" / f"{modes[0]}_{modes[1]}"
-    processes, path = time_diagram_processes(plan, modes, folder)
-    diagram = StabilityDiagram.load(path)
+    processes = time_diagram_processes(plan, modes, folder)
+    diagram = StabilityDiagram.load(out / processes.diagram)
     stiffness = PeriodicStiffness(baseline(bending_modes=modes[0], torsion_modes=modes[1]), THETA)
-    return {
-        "modes": list(modes),
-        "size": int(sum(modes)),
-        "adiabatic": {
-            **processes,
-            "unstable_fraction": float(diagram.unstable.mean()),
-            "mean_steps_per_period_of_K": float(np.abs(diagram.steps).mean()),
-            "diagram": str(path.relative_to(out)),
-        },
-        "splitting": time_splitting(plan, stiffness, diagram, modes),
-        "solve_ivp": time_solve_ivp(plan, stiffness, diagram, modes),
-        "dop853": verdicts_against_dop853(plan, stiffness, diagram, modes, out),
-    }
+    return BenchmarkCase(
+        modes=list(modes),
+        size=int(sum(modes)),
+        adiabatic=processes,
+        splitting=time_splitting(plan, stiffness, diagram, modes),
+        solve_ivp=time_solve_ivp(plan, stiffness, diagram, modes),
+        dop853=verdicts_against_dop853(plan, stiffness, diagram, modes, out),
+    )
 
 
-def run_benchmark(plan: BenchmarkPlan, out: Path) -> dict:
+def run_benchmark(plan: BenchmarkPlan, out: Path) -> ModalBenchmark:
     """Run the modal benchmark into ``out``: benchmark.json and benchmark.md.
 
     Parameters
@@ -627,33 +649,33 @@ def run_benchmark(plan: BenchmarkPlan, out: Path) -> dict:
 
     Returns
     -------
-    dict
+    ModalBenchmark
         The report (as written to benchmark.json).
     """
-    report = {
-        "machine": {
+    report = ModalBenchmark(
+        machine={
             "cpus": os.cpu_count(),
             "python": platform.python_version(),
             "platform": platform.platform(),
         },
-        "theta_deg": THETA,
-        "wing": "Table 2 baseline",
-        "grid": plan.grid,
-        "points": plan.grid * plan.grid,
-        "epsilon": INSTABILITY_EPSILON,
-        "plan": {
+        theta_deg=THETA,
+        wing="Table 2 baseline",
+        grid=plan.grid,
+        points=plan.grid * plan.grid,
+        epsilon=INSTABILITY_EPSILON,
+        plan={
             **asdict(replace(plan, reuse_references=None)),
             "reuse_references": str(plan.reuse_references) if plan.reuse_references else None,
         },
-        "load_at_start": load_average(),
-        "provenance": provenance(),
-        "cases": [],
-    }
+        load_at_start=load_average(),
+        provenance=provenance(),
+        cases=[],
+    )
     started = time.perf_counter()
     for modes in plan.mode_sets:
-        report["cases"].append(benchmark_case(plan, modes, out))
+        report.cases.append(benchmark_case(plan, modes, out))
         write_json_atomic(out / "benchmark.json", report)  # the finished cases so far
-    report["total_seconds"] = time.perf_counter() - started
+    report = replace(report, total_seconds=time.perf_counter() - started)
     write_json_atomic(out / "benchmark.json", report)
     write_text_atomic(out / "benchmark.md", markdown_report(report) + markdown_footer())
     return report

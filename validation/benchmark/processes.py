@@ -9,6 +9,7 @@ import tempfile
 import time
 
 from flapwing.modal.definition.errors import SimulationDiverged
+from flapwing.validation.benchmark.records import ProcessTiming
 
 
 def load_average() -> list[float]:
@@ -16,7 +17,7 @@ def load_average() -> list[float]:
     return [round(value, 2) for value in os.getloadavg()]
 
 
-def run_process(arguments: list[str], environment: dict | None = None) -> dict:
+def run_process(arguments: list[str], environment: dict | None = None) -> ProcessTiming:
     """Wall time, CPU time and peak RSS of one whole ``flapwing`` process.
 
     Parameters
@@ -28,9 +29,7 @@ def run_process(arguments: list[str], environment: dict | None = None) -> dict:
 
     Returns
     -------
-    dict
-        ``seconds`` (wall), ``cpu_seconds`` (user + system of it and its children),
-        ``peak_rss_mb``, ``load_before`` and ``load_after``.
+    ProcessTiming
 
     Raises
     ------
@@ -59,10 +58,10 @@ def run_process(arguments: list[str], environment: dict | None = None) -> dict:
             f"{child.returncode}: {(lines or ['(no message)'])[-1]}"
         )
         raise SimulationDiverged(message) if child.returncode == 3 else RuntimeError(message)
-    return {
-        "seconds": seconds,
-        "cpu_seconds": usage.ru_utime + usage.ru_stime,
-        "peak_rss_mb": usage.ru_maxrss / 1024.0,  # KiB on Linux
-        "load_before": load_before,
-        "load_after": load_average(),
-    }
+    return ProcessTiming(
+        seconds=seconds,
+        cpu_seconds=usage.ru_utime + usage.ru_stime,
+        peak_rss_mb=usage.ru_maxrss / 1024.0,  # KiB on Linux
+        load_before=load_before,
+        load_after=load_average(),
+    )
