@@ -282,3 +282,24 @@ def test_the_limit_cycle_balances_fed_and_dissipated_energy_as_the_step_shrinks(
     assert balances[0] / balances[1] == pytest.approx(2.0, rel=0.1)
     assert balances[1] / balances[2] == pytest.approx(2.0, rel=0.1)
     assert abs(2.0 * balances[2] - balances[1]) < 5e-3
+
+
+def test_the_critical_multiplier_is_refined_like_the_continuous_estimator():
+    # At Phi = 67.5 deg, s = 1.024, Theta = 120 deg, N = 20 a fixed 128-step Magnus map reads a
+    # complex pair of modulus 1.047 (the 41 x 41 map counted the point unstable, and its run
+    # decayed); doubled until max|mu| changes by less than 1e-3 (MAGNUS_REFINE_TOLERANCE),
+    # as `flapwing mujoco --method continuous` does, the map is stable: both give the same
+    # max|mu| to that tolerance and the point's start stays small (decays).
+    from flapwing.mjcf.amplitude.floquet_start import critical_start
+    from flapwing.mjcf.amplitude.point import base_chain
+    from flapwing.mjcf.estimators import chain_floquet
+    from flapwing.mjcf.linear.continuous import MAGNUS_REFINE_TOLERANCE, identify
+
+    condition = FlightCondition(67.5, 42 / 41, 120.0)
+    chain = base_chain(baseline(), condition.cantilever_frequency_ratio, 20, AmplitudeSettings())
+    critical = critical_start(chain, identify(chain), condition, baseline().kinematics)
+    reference = chain_floquet(baseline(), condition, 20, "continuous")
+    assert critical.magnus_steps > 128 and critical.magnus_converged
+    assert critical.resolution.resolved
+    assert abs(critical.max_multiplier / reference.max_multiplier - 1) < MAGNUS_REFINE_TOLERANCE
+    assert critical.stable

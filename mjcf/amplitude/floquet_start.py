@@ -1,11 +1,12 @@
 """The start of a finite-amplitude run: the critical Floquet vector, and the forced orbit.
 
-The chain's continuous-time monodromy (mjcf.linear.continuous, Magnus) gives the multiplier of
-largest modulus and its eigenvector. A real start is taken from it (for a complex pair,
-the real part after a phase turns its linear tip deflection real and positive at t = 0),
-and scaled so that the linear solution from it, propagated over the first flap period by
-the same Magnus steps, has a largest tip deflection of 1: times the stated tip deflection,
-the start then has that first-period envelope.
+The chain's continuous-time monodromy (mjcf.linear.continuous, Magnus, its steps doubled from
+128 until max|mu| changes by less than MAGNUS_REFINE_TOLERANCE, as the ``continuous``
+estimator does) gives the multiplier of largest modulus and its eigenvector. A real start is
+taken from it (for a complex pair, the real part after a phase turns its linear tip
+deflection real and positive at t = 0), and scaled so that the linear solution from it,
+propagated over the first flap period by the same Magnus steps, has a largest tip deflection
+of 1: times the stated tip deflection, the start then has that first-period envelope.
 
 For a forced run the linear periodic response to the inertial loading of the rigid motion,
 M q** + C q* + K q = -tau_e(t) (tau_e the elastic rows of continuous-time mj_inverse at the
@@ -29,10 +30,21 @@ from flapwing.modal.beam.frame_form import (
 )
 from flapwing.modal.definition.conditions import INSTABILITY_EPSILON, FlightCondition
 from flapwing.modal.definition.kinematics import Kinematics
+from flapwing.modal.solvers.resolution import (
+    CERTAINLY_UNRESOLVED,
+    REFINEMENT_NOT_CONVERGED,
+    Resolution,
+    point_resolution,
+)
 
 from ..chain.deflection import linear_tip_deflection
 from ..chain.model import ChainModel
-from ..linear.continuous import continuous_model
+from ..linear.continuous import (
+    MAGNUS_REFINE_TOLERANCE,
+    MAGNUS_STEP_CAP,
+    continuous_model,
+    refined_magnus,
+)
 
 
 @dataclass(frozen=True)
@@ -48,11 +60,19 @@ class CriticalStart:
         first flap period.
     multipliers : ndarray of complex
         All 4N multipliers of the continuous-time map.
+    magnus_steps : int
+        The Magnus steps per flap period of the map.
+    magnus_converged : bool or None
+        Whether max|mu| met MAGNUS_REFINE_TOLERANCE within MAGNUS_STEP_CAP steps (if not,
+        the multiplier is not a converged number); None where it was not refined
+        (:func:`critical_start`'s ``refine``).
     """
 
     multiplier: complex
     direction: np.ndarray
     multipliers: np.ndarray
+    magnus_steps: int
+    magnus_converged: bool | None
 
     @property
     def max_multiplier(self) -> float:
@@ -69,6 +89,38 @@ class CriticalStart:
         """max|mu| <= 1 + epsilon (Eq. 43)."""
         return self.max_multiplier <= 1.0 + INSTABILITY_EPSILON
 
+    @property
+    def resolution(self) -> Resolution:
+        """Whether max|mu| is a converged number (modal.solvers.resolution)."""
+        reasons = (REFINEMENT_NOT_CONVERGED,) if self.magnus_converged is False else ()
+        return point_resolution(self.max_multiplier, *reasons)
+
+
+def refine_always(_max_multiplier: float) -> bool:
+    """Refine every map (a single point: the refinement costs a few per cent of its run)."""
+    return True
+
+
+def refine_where_run(max_multiplier: float) -> bool:
+    """Refine where an amplitude map runs or calls a point unsettled, and the value matters.
+
+    Above CERTAINLY_UNRESOLVED the 128-step value is unstable and not resolved whatever the
+    refinement gives (modal.solvers.resolution); a 128-step stable point is not run. At
+    N = 20, Theta = 120 deg the refinement costs 0.5 to 4 s a point, as much as a run, and
+    every 128-step value above CERTAINLY_UNRESOLVED on the 41 x 41 map lies at s < 0.7,
+    where 128 steps resolve the chain (the spurious pair at s = 1.024 is a coarse step's).
+
+    Parameters
+    ----------
+    max_multiplier : float
+        max|mu| of the 128-step map.
+
+    Returns
+    -------
+    bool
+    """
+    return 1.0 + INSTABILITY_EPSILON < max_multiplier <= CERTAINLY_UNRESOLVED
+
 
 def critical_start(
     chain: ChainModel,
@@ -76,6 +128,7 @@ def critical_start(
     condition: FlightCondition,
     kinematics: Kinematics,
     steps: int = DEFAULT_MAGNUS_STEPS,
+    refine=refine_always,
 ) -> CriticalStart:
     """The critical multiplier and its start direction (module docstring).
 
@@ -87,13 +140,26 @@ def critical_start(
     condition : FlightCondition
     kinematics : Kinematics
     steps : int, optional
-        Magnus steps per flap period (default 128).
+        The first Magnus steps per flap period (default 128), doubled until max|mu|
+        converges (mjcf.linear.continuous.refined_magnus). At 128 steps a Theta = 120 deg point
+        (Phi = 67.5 deg, s = 1.024, N = 20) reads max|mu| = 1.047 where 512 steps give
+        1.0000000000 (stable).
+    refine : callable, optional
+        ``refine(max_multiplier)`` of the ``steps`` map: whether to refine it (default
+        always; a map refines only where it runs, :func:`refine_where_run`).
 
     Returns
     -------
     CriticalStart
     """
-    multipliers, vectors = np.linalg.eig(magnus_monodromy(system, condition, kinematics, steps))
+    monodromy = magnus_monodromy(system, condition, kinematics, steps)
+    converged = None
+    if refine(float(np.abs(np.linalg.eigvals(monodromy)).max())):
+        monodromy, steps, change = refined_magnus(
+            system, condition, kinematics, steps, MAGNUS_REFINE_TOLERANCE, MAGNUS_STEP_CAP
+        )
+        converged = change <= MAGNUS_REFINE_TOLERANCE
+    multipliers, vectors = np.linalg.eig(monodromy)
     largest = np.abs(multipliers)
     # of a conjugate pair, the member with Im >= 0; ties by index, so the choice is stable
     index = int(np.lexsort((-multipliers.imag, -np.round(largest, 12)))[0])
@@ -110,7 +176,13 @@ def critical_start(
     envelope = np.abs(linear_tip_deflection(chain, trajectory[1:, :size])).max()
     if envelope <= 1e-12 * np.abs(direction).max():  # no bending: scale the tip twist
         envelope = np.abs(trajectory[1:, chain.layout.segments : size].sum(axis=1)).max()
-    return CriticalStart(complex(multipliers[index]), direction / envelope, multipliers)
+    return CriticalStart(
+        multiplier=complex(multipliers[index]),
+        direction=direction / envelope,
+        multipliers=multipliers,
+        magnus_steps=steps,
+        magnus_converged=converged,
+    )
 
 
 def forced_orbit(

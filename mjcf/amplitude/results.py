@@ -127,6 +127,8 @@ class AmplitudeResult:
             "critical_multiplier": [self.critical.multiplier.real, self.critical.multiplier.imag],
             "critical_multiplier_response": multiplier_kind(self.critical.multiplier),
             "max_multiplier": self.critical.max_multiplier,
+            "floquet_magnus_steps": self.critical.magnus_steps,
+            **self.critical.resolution.to_dict(),
             "starts": [{"sign": r.sign, **_start_fields(r)} for r in self.starts],
             "forced_response": self.forced_response,
             "segments": self.segments,

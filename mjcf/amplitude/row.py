@@ -2,9 +2,9 @@
 
 Along a row the chain is built and identified once (the frame-rate matrices do not depend on
 Phi or Theta); each point then gets MuJoCo's step for its flight condition and its critical
-Floquet vector (mjcf.amplitude.floquet_start). A point is run (mjcf.amplitude.point) unless its
-outcome is
-already decided by the linear map:
+Floquet vector (mjcf.amplitude.floquet_start: 128 Magnus steps, refined where the point is
+linearly unstable and its value matters, floquet_start.refine_where_run). A point is run
+(mjcf.amplitude.point) unless its outcome is already decided by the linear map:
 
 * linearly stable (max|mu| <= 1 + epsilon): ``decays``. In vacuum a small start at a stable
   point keeps its size (the linear point is elliptic); the run would only confirm it.
@@ -26,7 +26,7 @@ from threadpoolctl import threadpool_limits
 
 from ..linear.continuous import identify
 from .envelope import LINEAR_LIMIT, multiplier_kind
-from .floquet_start import CriticalStart, critical_start
+from .floquet_start import CriticalStart, critical_start, refine_where_run
 from .point import AmplitudeSettings, amplitude_from, base_chain, stepped_chain
 
 MATCH = 0.1  # the run's linear growth within 10 % of the Floquet rate
@@ -72,7 +72,9 @@ def amplitude_row(
             condition = FlightCondition(float(stroke), ratio, feather_stroke_deg)
             chain = stepped_chain(base, system, condition, wing, settings.h_omega_max)
             try:
-                critical = critical_start(chain, system, condition, wing.kinematics)
+                critical = critical_start(
+                    chain, system, condition, wing.kinematics, refine=refine_where_run
+                )
             except SimulationDiverged as error:  # max|mu| beyond float64: breaks at once
                 records.append(_overflowed(condition, str(error)))
                 continue
@@ -116,7 +118,8 @@ def point_record(
     -------
     dict
         ``flap_stroke_deg``, ``max_multiplier``, ``floquet_growth_per_period``,
-        ``critical_multiplier`` [re, im] and its response kind, ``outcome``,
+        ``critical_multiplier`` [re, im] and its response kind, ``floquet_magnus_steps``,
+        ``resolved`` and ``unresolved_reasons`` (modal.solvers.resolution), ``outcome``,
         ``simulated``, and from a run ``tip_deflection_amplitude``,
         ``twist_amplitude_deg``, ``linear_growth_per_period``,
         ``departure_tip_deflection``, ``response_kind``, ``periods_run``, ``where``,
@@ -129,6 +132,8 @@ def point_record(
         "floquet_growth_per_period": critical.growth_per_period,
         "critical_multiplier": [critical.multiplier.real, critical.multiplier.imag],
         "critical_multiplier_response": multiplier_kind(critical.multiplier),
+        "floquet_magnus_steps": critical.magnus_steps,
+        **critical.resolution.to_dict(),
         "outcome": decided if run is None else run["outcome"],
         "simulated": run is not None,
     }

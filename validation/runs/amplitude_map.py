@@ -11,21 +11,22 @@ the linear diagram of the same chain by validation.plotting.plot_amplitude_map.
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 from flapwing.mjcf.amplitude.point import AmplitudeSettings
 from flapwing.mjcf.amplitude.row import amplitude_row
+from flapwing.mjcf.linear.continuous import MAGNUS_REFINE_TOLERANCE, MAGNUS_STEP_CAP
+from flapwing.modal.beam.frame_form import DEFAULT_MAGNUS_STEPS
 from flapwing.modal.definition import quantities as qty
 from flapwing.modal.definition.conditions import INSTABILITY_EPSILON
 from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.provenance import markdown_footer, provenance
 from flapwing.modal.results import write_json_atomic, write_npz_atomic, write_text_atomic
+from flapwing.modal.solvers.resolution import CERTAINLY_UNRESOLVED
 
-from .sweep import ResultStore, WorkItem, raise_recorded, run_sweep
+from .sweep import ResultStore, WorkItem, key_digest, raise_recorded, run_sweep
 
 OUTCOMES = ("decays", "saturates", "unsettled", "diverges")
 HARMLESS = 0.01  # saturating below 1 % of span
@@ -133,14 +134,22 @@ class AmplitudeMap:
 
 
 def _digest(wing: WingDefinition, theta, strokes, segments, settings) -> str:
-    decided_by = {
-        "wing": wing.describe(),
-        "theta": theta,
-        "strokes": [float(v) for v in strokes],
-        "segments": segments,
-        "settings": asdict(settings),
-    }
-    return hashlib.sha256(json.dumps(decided_by, sort_keys=True).encode()).hexdigest()[:10]
+    return key_digest(
+        {
+            "wing": wing.describe(),
+            "theta": theta,
+            "strokes": [float(v) for v in strokes],
+            "segments": segments,
+            "settings": asdict(settings),
+            # the critical multiplier's Magnus rule (mjcf.amplitude.floquet_start)
+            "magnus": [
+                DEFAULT_MAGNUS_STEPS,
+                MAGNUS_REFINE_TOLERANCE,
+                MAGNUS_STEP_CAP,
+                CERTAINLY_UNRESOLVED,
+            ],
+        }
+    )
 
 
 def work_items(wing, theta, strokes, ratios, segments, settings) -> list[WorkItem]:

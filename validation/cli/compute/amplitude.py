@@ -260,8 +260,12 @@ def _summary(result) -> str:
             f"saturates: tip deflection {100 * top.tip_deflection_amplitude:.3g} % of span, "
             f"tip twist {top.twist_amplitude_deg:.3g} deg, response period "
             f"{period if period else 'quasi-periodic'}; {growth}; starts {starts}"
+            + result.critical.resolution.note()
         )
-    return f"{top.outcome}: {growth}; starts {starts} ({top.periods_run} periods)"
+    return (
+        f"{top.outcome}: {growth}; starts {starts} ({top.periods_run} periods)"
+        + result.critical.resolution.note()
+    )
 
 
 def _diverged_line(result) -> str:
