@@ -142,6 +142,36 @@ def initial_state(stiffness: PeriodicStiffness, perturb: str, amplitude: float) 
     return np.concatenate([q, np.zeros(system.size)])
 
 
+def _sampled_fundamentals(stiffness, s2: float, phi: float, samples: int, sub_steps: int):
+    """Fundamental matrices Phi(t_j) at ``samples`` equal intervals of the period of K."""
+    size = 2 * stiffness.system.size
+    fundamentals = np.empty((samples + 1, size, size))
+    fundamentals[0] = np.eye(size)
+    width = stiffness.period / samples
+    for j in range(samples):
+        tables = stiffness.interval_tables(j * width, width, sub_steps)
+        fundamentals[j + 1] = kernels.fundamental_matrix([tables], s2, phi) @ fundamentals[j]
+    return fundamentals
+
+
+def _propagated(fundamentals: np.ndarray, z0: np.ndarray, period: float, periods: float):
+    """Sample times and states over ``periods`` flap periods: Phi(t_j) Q^k z0 (Floquet)."""
+    samples, monodromy = fundamentals.shape[0] - 1, fundamentals[-1]
+    width = period / samples
+    total = int(math.ceil(periods * 2.0 * math.pi / period - 1e-12))
+    states, taus = [], []
+    current = z0
+    for k in range(total):
+        states.append(np.einsum("jab,b->ja", fundamentals[:-1], current))
+        taus.append(k * period + width * np.arange(samples))
+        current = monodromy @ current
+    states.append(current[None, :])
+    taus.append(np.array([total * period]))
+    tau = np.concatenate(taus)
+    keep = tau <= periods * 2.0 * math.pi + 1e-9
+    return tau[keep], np.concatenate(states)[keep]
+
+
 def tip_response(
     wing: WingDefinition,
     condition: FlightCondition,
@@ -199,33 +229,14 @@ def tip_response(
     samples = samples_per_period or max(200, 8 * steps)
     sub_steps = max(1, math.ceil(steps / samples))
     n = stiffness.system.size
-
-    fundamentals = np.empty((samples + 1, 2 * n, 2 * n))
-    fundamentals[0] = np.eye(2 * n)
-    width = period / samples
-    for j in range(samples):
-        step = kernels.fundamental_matrix(
-            [stiffness.interval_tables(j * width, width, sub_steps)], s2, phi
-        )
-        fundamentals[j + 1] = step @ fundamentals[j]
+    fundamentals = _sampled_fundamentals(stiffness, s2, phi, samples, sub_steps)
     monodromy = fundamentals[-1]
     _require_representable(monodromy, amplitude, periods, period)
     largest = float(np.max(np.abs(np.linalg.eigvals(monodromy))))
 
     to_u, from_u = _coordinate_change(stiffness)
     z0 = to_u @ initial_state(stiffness, perturb, amplitude)
-    total = int(math.ceil(periods * 2.0 * math.pi / period - 1e-12))
-    states, taus = [], []
-    current = z0
-    for k in range(total):
-        states.append(np.einsum("jab,b->ja", fundamentals[:-1], current))
-        taus.append(k * period + width * np.arange(samples))
-        current = monodromy @ current
-    states.append(current[None, :])
-    taus.append(np.array([total * period]))
-    tau = np.concatenate(taus)
-    keep = tau <= periods * 2.0 * math.pi + 1e-9
-    tau, u_states = tau[keep], np.concatenate(states)[keep]
+    tau, u_states = _propagated(fundamentals, z0, period, periods)
     z = np.exp(-stiffness.zeta * tau)[:, None] * (u_states @ from_u.T)
     q = z[:, :n]
     tip_bending, tip_torsion = stiffness.system.tip_displacements(q)
@@ -243,9 +254,7 @@ def tip_response(
         "max_multiplier": float(stiffness.to_flap_period(np.array(largest))),
         "downstroke": "phi-hat decreasing (phi-hat* < 0)",
     }
-    metadata.update(
-        point_resolution(metadata["max_multiplier"]).to_dict()
-    )  # modal.solvers.resolution
+    metadata.update(point_resolution(metadata["max_multiplier"]).to_dict())
     return TimeResponse(tau, tip_bending, tip_torsion, q, wing.kinematics.flap_rate(tau), metadata)
 
 

@@ -165,6 +165,15 @@ def _uncoupled_wing(**modes) -> WingDefinition:
 
 
 # --- Fig. 8 ---------------------------------------------------------------------------
+def _strutt_panel(ax, q_axis: np.ndarray, a_axis: np.ndarray, title: str) -> np.ndarray:
+    """Shade the unstable (q, a) of the Mathieu equation on ``ax``; return the verdicts."""
+    unstable = np.array([mathieu.mathieu_unstable(a_axis, q) for q in q_axis]).T
+    shaded = np.where(unstable, 1.0, np.nan)
+    ax.pcolormesh(q_axis, a_axis, shaded, shading="nearest", cmap="Greys", vmin=0, vmax=2.5)
+    ax.set(xlabel="q", ylabel="a", title=title)
+    return unstable
+
+
 def figure_08(run: FigureRun) -> Note:
     """Fig. 8: the Strutt diagram, its region of interest, and the exact single-mode diagram.
 
@@ -185,34 +194,15 @@ def figure_08(run: FigureRun) -> Note:
     reduction = mathieu.single_mode_reduction(baseline(**SINGLE_MODE))
     fig, axes = plotting.figure_grid(1, 3)
     q_axis, a_axis = np.linspace(0.0, 6.0, 301), np.linspace(-6.0, 20.0, 521)
-    strutt = np.array([mathieu.mathieu_unstable(a_axis, q) for q in q_axis]).T
-    axes[0, 0].pcolormesh(
-        q_axis,
-        a_axis,
-        np.where(strutt, 1.0, np.nan),
-        shading="nearest",
-        cmap="Greys",
-        vmin=0,
-        vmax=2.5,
-    )
-    axes[0, 0].set(xlabel="q", ylabel="a", title="(a) Strutt diagram")
+    strutt = _strutt_panel(axes[0, 0], q_axis, a_axis, "(a) Strutt diagram")
     q_max = math.pi**2 * (reduction.coefficient - 0.25) / 4.0
     q_zoom = np.linspace(0.0, 1.2 * q_max, 121)
-    a_zoom = np.linspace(-1.0, 17.0, 721)
-    zoom = np.array([mathieu.mathieu_unstable(a_zoom, q) for q in q_zoom]).T
-    axes[0, 1].pcolormesh(
-        q_zoom,
-        a_zoom,
-        np.where(zoom, 1.0, np.nan),
-        shading="nearest",
-        cmap="Greys",
-        vmin=0,
-        vmax=2.5,
+    _strutt_panel(
+        axes[0, 1], q_zoom, np.linspace(-1.0, 17.0, 721), "(b) region of interest (dashed)"
     )
     region_q = np.array([0.0, q_max, q_max, 0.0, 0.0])
     region_a = np.array([0.0, 2 * q_max, 16.0 + 2 * q_max, 16.0, 0.0])
     axes[0, 1].plot(region_q, region_a, "k--", linewidth=1.0)
-    axes[0, 1].set(xlabel="q", ylabel="a", title="(b) region of interest (dashed)")
     exact = reduction.unstable(run.strokes, run.ratios)
     plotting.shade_unstable(axes[0, 2], run.strokes, run.ratios, exact)
     plotting.draw_boundaries(axes[0, 2], run.strokes, reduction.boundaries(run.strokes, 4.0))
@@ -495,9 +485,7 @@ def figure_12(run: FigureRun) -> Note:
     plotting.draw_diagram(axes[0, 2], floquet_coupled, "(c) Floquet, coupled")
     exact_union = exact_bending | exact_torsion
     coupled_only = floquet_coupled.unstable & ~floquet_uncoupled.unstable
-    low_rows = (
-        run.ratios < 0.8
-    )  # the coupled spike of the paper lies below the first bending tongue
+    low_rows = run.ratios < 0.8  # the coupled spike lies below the first bending tongue
     row_counts = np.where(low_rows, coupled_only.sum(axis=1), 0)
     densest = int(np.argmax(row_counts))
     files = [
@@ -533,8 +521,7 @@ def figure_12(run: FigureRun) -> Note:
         "Fig. 12",
         "two modes (1 bending + 1 torsion), Theta = 0",
         "(a) and (b) agree (uncoupled Mathieu equations); coupling adds regions, e.g. a "
-        "horizontal spike "
-        "near s = 0.45.",
+        "horizontal spike near s = 0.45.",
         measured,
         files,
     )

@@ -79,6 +79,23 @@ class Recording:
     chain_resolution: Resolution | None = None
 
 
+def _recording(path, scene: Scene, frames, entities, runs) -> Recording:
+    """The Recording of a written file: the chain's frames and each model's response."""
+    return Recording(
+        path=Path(path),
+        tau=frames.tau,
+        tip_bending=frames.tip_bending,
+        tip_torsion=frames.tip_torsion,
+        scale=scene.scale,
+        growth_per_period=scene.sigma,
+        entities=entities,
+        amplitude=scene.amplitude,
+        frames_per_period=scene.frames_per_period,
+        modal={run.model.key: run.response for run in runs},
+        chain_resolution=scene.chain_resolution,
+    )
+
+
 def record(
     path,
     wing: WingDefinition,
@@ -165,11 +182,9 @@ def record(
         periods=periods,
         frames_per_period=frames_per_period,
         forced=forced,
-        chain_facts={
-            "segments": segments,
-            "steps_per_period": motion.steps_per_period,
-            "joint_damping": joint_damping,
-        },
+        chain_facts=dict(
+            segments=segments, steps_per_period=motion.steps_per_period, joint_damping=joint_damping
+        ),
         case_name=case_name,
         description=description,
         explanation=tuple(explanation),
@@ -180,19 +195,7 @@ def record(
         else anchored_amplitude(frames.tau, frames.tip_bending, sigma, frames_per_period),
     )
     entities = write_recording(path, scene, blueprint(scene), notes(scene))
-    return Recording(
-        Path(path),
-        frames.tau,
-        frames.tip_bending,
-        frames.tip_torsion,
-        scale,
-        sigma,
-        entities,
-        amplitude,
-        frames_per_period,
-        {run.model.key: run.response for run in runs},
-        resolution,
-    )
+    return _recording(path, scene, frames, entities, runs)
 
 
 def _growth_and_start(motion, forced: bool, periods: int, amplitude: float | None):

@@ -60,6 +60,20 @@ def add_arguments(parser) -> None:
         metavar="NW,NG",
         help="the mode sets, each N_w,N_gamma (default 2,1 8,4 12,10)",
     )
+    _add_sample_arguments(parser)
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="every part on a 41 x 41 mesh at 2,1 with tiny samples (a smoke test, ~30 s); "
+        "options given explicitly still apply",
+    )
+    _add_chain_arguments(parser)
+    options.add_out(parser, "runs/benchmark", "output folder")
+    options.add_quiet(parser)
+
+
+def _add_sample_arguments(parser) -> None:
+    """The modal part's samples: DOP853 references, the timed loops, reused references."""
     counts = (
         ("--random", "random mesh points with a DOP853 reference per mode set (default 200)"),
         ("--tongues", "thin-tongue points with a DOP853 reference, plus their 2 s-neighbours "
@@ -84,12 +98,10 @@ def add_arguments(parser) -> None:
         'or refs_NW_NG.json in the flat format {"Phi,s": {"max_mu": ...}}; it must hold '
         "one for some --modes",
     )
-    parser.add_argument(
-        "--quick",
-        action="store_true",
-        help="every part on a 41 x 41 mesh at 2,1 with tiny samples (a smoke test, ~30 s); "
-        "options given explicitly still apply",
-    )
+
+
+def _add_chain_arguments(parser) -> None:
+    """The options of ``--part chain``."""
     parser.add_argument(
         "--adaptive",
         type=options.quantity(qty.COARSE_STRIDE),
@@ -104,8 +116,6 @@ def add_arguments(parser) -> None:
         help="--part chain: an earlier run's OUT/reference_121 (or a `flapwing diagram --model "
         "chain --grid 121 --theta 120` folder) instead of computing the reference again",
     )
-    options.add_out(parser, "runs/benchmark", "output folder")
-    options.add_quiet(parser)
 
 
 def _plan(args):

@@ -56,6 +56,26 @@ def add_arguments(parser) -> None:
         "`flapwing diagram --model chain --adaptive` (docs/derivations/chain_diagrams.md, 4); "
         "the spot checks then sample computed points only",
     )
+    _add_mode_arguments(parser)
+    _add_spot_arguments(parser)
+    parser.add_argument(
+        "--hawkmoth",
+        type=options.non_empty_path,
+        metavar="FILE.toml",
+        help="the hawkmoth wing judged over Manduca's box (default examples/hawkmoth.toml)",
+    )
+    options.add_out(parser, "runs/paper-check", "output folder")
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run diagram blocks and spot checks on a Dask scheduler, e.g. tcp://host:8786 "
+        "(same files, bit-identical results); default: this machine",
+    )
+    options.add_quiet(parser)
+
+
+def _add_mode_arguments(parser) -> None:
+    """The modal models' mode counts: converged, and more to check them."""
     parser.add_argument(
         "--modes",
         type=options.modes,
@@ -70,6 +90,10 @@ def add_arguments(parser) -> None:
         metavar="NW,NG",
         help="more modes, to measure the convergence of the modal verdicts",
     )
+
+
+def _add_spot_arguments(parser) -> None:
+    """How many points the whole chain checks, and how many MuJoCo's time-stepped map."""
     parser.add_argument(
         "--spot-points",
         default=DEFAULT_SPOT,
@@ -85,20 +109,6 @@ def add_arguments(parser) -> None:
         help="of those, points per Theta also run through MuJoCo's time-stepped map (three "
         "steps) and restarted rollouts at the first N",
     )
-    parser.add_argument(
-        "--hawkmoth",
-        type=options.non_empty_path,
-        metavar="FILE.toml",
-        help="the hawkmoth wing judged over Manduca's box (default examples/hawkmoth.toml)",
-    )
-    options.add_out(parser, "runs/paper-check", "output folder")
-    parser.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="run diagram blocks and spot checks on a Dask scheduler, e.g. tcp://host:8786 "
-        "(same files, bit-identical results); default: this machine",
-    )
-    options.add_quiet(parser)
 
 
 def thetas(text: str) -> tuple[float, ...]:

@@ -35,6 +35,28 @@ def add_arguments(parser) -> None:
         help="modal: Eq. (36) with the wing's assumed modes; chain: the MuJoCo "
         "chain reduced onto its own modes, extrapolated in N (docs/derivations/model.md, 5)",
     )
+    _add_mesh_arguments(parser)
+    options.add_theta(parser)
+    options.add_wing(parser)
+    options.add_medium(parser)
+    _add_chain_arguments(parser)
+    parser.add_argument(
+        "--fliers",
+        action="store_true",
+        help="overlay Table 1's fliers and mechanisms on the figure",
+    )
+    options.add_out(parser, "runs/diagram", "output folder: diagram.npz, diagram.json, diagram.png")
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the mesh's blocks on a Dask scheduler, e.g. tcp://host:8786 "
+        "(same checkpoint, bit-identical result); default: this machine",
+    )
+    options.add_quiet(parser)
+
+
+def _add_mesh_arguments(parser) -> None:
+    """The mesh: points per side and the extent in Phi and s."""
     parser.add_argument(
         "--grid",
         type=options.quantity(qty.GRID),
@@ -56,9 +78,10 @@ def add_arguments(parser) -> None:
         metavar="S",
         help=options.described(qty.MAX_RATIO),
     )
-    options.add_theta(parser)
-    options.add_wing(parser)
-    options.add_medium(parser)
+
+
+def _add_chain_arguments(parser) -> None:
+    """The options only ``--model chain`` takes."""
     parser.add_argument(
         "--segments",
         metavar="N1,N2,N3",
@@ -84,19 +107,6 @@ def add_arguments(parser) -> None:
         "the other points get their cell's verdict and no value "
         "(docs/derivations/chain_diagrams.md, 4)",
     )
-    parser.add_argument(
-        "--fliers",
-        action="store_true",
-        help="overlay Table 1's fliers and mechanisms on the figure",
-    )
-    options.add_out(parser, "runs/diagram", "output folder: diagram.npz, diagram.json, diagram.png")
-    parser.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="run the mesh's blocks on a Dask scheduler, e.g. tcp://host:8786 "
-        "(same checkpoint, bit-identical result); default: this machine",
-    )
-    options.add_quiet(parser)
 
 
 def _check_model_options(args) -> None:
