@@ -185,34 +185,13 @@ class CirculatoryLinearisation:
 def _stiffness_terms(axes, anchors, centres, frames, qvel, moves, carries, forces, derivatives):
     """(D dV/dq_j per plate and hinge j, the -(dB/dq_j)^T f part of K_f): module docstring."""
     dofs, plates = axes.shape[0], centres.shape[0]
-    inner_omega = np.zeros((dofs, 3))  # sum of a_e qvel_e over the hinges inboard of j
-    inner_moment = np.zeros((dofs, 3))  # sum of (a_e qvel_e) x p_e over the same
-    for j in range(dofs):
-        for e in range(dofs):
-            if carries[j, e] and e != j:
-                spin = (axes[e, 0] * qvel[e], axes[e, 1] * qvel[e], axes[e, 2] * qvel[e])
-                moment = _cross(spin, anchors[e])
-                for i in range(3):
-                    inner_omega[j, i] += spin[i]
-                    inner_moment[j, i] += moment[i]
+    inner_omega, inner_moment = _inner_motion(axes, anchors, qvel, carries)
     shifts = np.zeros((plates, 6, dofs))
     first = np.zeros((dofs, 3))  # S1_j
     second = np.zeros((dofs, 3))  # S2_j
-    world, change = np.zeros(6), np.zeros(6)
     for g in range(plates):
         frame, centre = frames[g], centres[g]
-        for i in range(3):  # the plate's torque and force in world axes
-            world[i] = (
-                frame[i, 0] * forces[g, 0]
-                + frame[i, 1] * forces[g, 1]
-                + (frame[i, 2] * forces[g, 2])
-            )
-            world[3 + i] = (
-                frame[i, 0] * forces[g, 3]
-                + frame[i, 1] * forces[g, 4]
-                + (frame[i, 2] * forces[g, 5])
-            )
-        torque, force = world[:3], world[3:]
+        torque, force = _world_loads(frame, forces[g])
         for j in range(dofs):
             if not moves[g, j]:
                 continue
@@ -232,17 +211,7 @@ def _stiffness_terms(axes, anchors, centres, frames, qvel, moves, carries, force
             )
             carried = _cross(inner_omega[j], swept)
             pulled = _cross(axis, inner_velocity)
-            for i in range(3):
-                change[i] = (
-                    frame[0, i] * rotation[0]
-                    + frame[1, i] * rotation[1]
-                    + (frame[2, i] * rotation[2])
-                )
-                change[3 + i] = (
-                    frame[0, i] * (carried[0] - pulled[0])
-                    + frame[1, i] * (carried[1] - pulled[1])
-                    + frame[2, i] * (carried[2] - pulled[2])
-                )
+            change = _frame_change(frame, rotation, carried, pulled)
             for row in range(6):
                 total = 0.0
                 for column in range(6):
@@ -255,6 +224,56 @@ def _stiffness_terms(axes, anchors, centres, frames, qvel, moves, carries, force
             for i in range(3):
                 first[j, i] += -twist[i] + sweep[i] - arm[i]
                 second[j, i] += turned[i]
+    return shifts, _load_stiffness(axes, anchors, carries, first, second)
+
+
+@njit(cache=True, error_model="numpy")
+def _inner_motion(axes, anchors, qvel, carries):
+    """Per hinge j: the sum of a_e qvel_e, and of (a_e qvel_e) x p_e, over the hinges inboard."""
+    dofs = axes.shape[0]
+    inner_omega = np.zeros((dofs, 3))
+    inner_moment = np.zeros((dofs, 3))
+    for j in range(dofs):
+        for e in range(dofs):
+            if carries[j, e] and e != j:
+                spin = (axes[e, 0] * qvel[e], axes[e, 1] * qvel[e], axes[e, 2] * qvel[e])
+                moment = _cross(spin, anchors[e])
+                for i in range(3):
+                    inner_omega[j, i] += spin[i]
+                    inner_moment[j, i] += moment[i]
+    return inner_omega, inner_moment
+
+
+@njit(cache=True, error_model="numpy")
+def _world_loads(frame, load):
+    """A plate's torque and force (its frame's axes) in world axes."""
+    world = np.zeros(6)
+    for i in range(3):
+        world[i] = frame[i, 0] * load[0] + frame[i, 1] * load[1] + (frame[i, 2] * load[2])
+        world[3 + i] = frame[i, 0] * load[3] + frame[i, 1] * load[4] + (frame[i, 2] * load[5])
+    return world[:3], world[3:]
+
+
+@njit(cache=True, error_model="numpy")
+def _frame_change(frame, rotation, carried, pulled):
+    """The plate velocity's rate with q_j, (rotation; carried - pulled), in the plate's axes."""
+    change = np.zeros(6)
+    for i in range(3):
+        change[i] = (
+            frame[0, i] * rotation[0] + frame[1, i] * rotation[1] + (frame[2, i] * rotation[2])
+        )
+        change[3 + i] = (
+            frame[0, i] * (carried[0] - pulled[0])
+            + frame[1, i] * (carried[1] - pulled[1])
+            + frame[2, i] * (carried[2] - pulled[2])
+        )
+    return change
+
+
+@njit(cache=True, error_model="numpy")
+def _load_stiffness(axes, anchors, carries, first, second):
+    """The -(dB/dq_j)^T f part of K_f from the sums S1_j, S2_j (module docstring)."""
+    dofs = axes.shape[0]
     stiffness = np.zeros((dofs, dofs))
     for j in range(dofs):
         for d in range(dofs):
@@ -265,4 +284,4 @@ def _stiffness_terms(axes, anchors, centres, frames, qvel, moves, carries, force
                     + axes[d, 1] * (first[j, 1] + arm[1])
                     + axes[d, 2] * (first[j, 2] + arm[2])
                 )
-    return shifts, stiffness
+    return stiffness

@@ -119,25 +119,10 @@ def _plate_kinematics(axes, anchors, centres, frames, qvel, moves, carries):
     hinges e that carry it; for a plate at p, omega = sum spin_d, v = sum spin_d x (p - p_d),
     and the rates of its Jacobian's columns follow by the product rule.
     """
-    dofs, plates = axes.shape[0], centres.shape[0]
+    plates = centres.shape[0]
+    dofs = axes.shape[0]
     spin = axes * qvel.reshape(-1, 1)
-    moment = np.empty((dofs, 3))  # spin_e x p_e
-    for e in range(dofs):
-        moment[e] = _cross(spin[e], anchors[e])
-    axis_rate = np.empty((dofs, 3))  # (da_d/dt) qvel_d
-    anchor_velocity = np.empty((dofs, 3))
-    carried, carried_moment = np.empty(3), np.empty(3)
-    for d in range(dofs):
-        carried[:], carried_moment[:] = 0.0, 0.0
-        for e in range(dofs):
-            if carries[d, e]:
-                carried += spin[e]
-                carried_moment += moment[e]
-        rate = _cross(carried, axes[d])
-        shift = _cross(carried, anchors[d])
-        for i in range(3):
-            axis_rate[d, i] = rate[i] * qvel[d]
-            anchor_velocity[d, i] = shift[i] - carried_moment[i]
+    axis_rate, anchor_velocity = _hinge_rates(axes, anchors, qvel, carries, spin)
     jacobians = np.zeros((plates, 6, dofs))
     rates = np.zeros((plates, 6))
     world = np.empty((4, 3))  # omega, v, d omega/dt, the rate of v at zero qacc
@@ -176,19 +161,48 @@ def _plate_kinematics(axes, anchors, centres, frames, qvel, moves, carries):
                 carried = _cross(spin[d], relative)
                 for i in range(3):
                     world[3, i] += carried[i]
-        local = np.zeros((4, 3))  # the four vectors in the plate's axes
-        for k in range(4):
-            for i in range(3):
-                local[k, i] = (
-                    frame[0, i] * world[k, 0]
-                    + frame[1, i] * world[k, 1]
-                    + (frame[2, i] * world[k, 2])
-                )
+        local = _in_plate_axes(frame, world)
         spin_cross = _cross(local[0], local[1])
         for i in range(3):
             rates[g, i] = local[2, i]
             rates[g, 3 + i] = local[3, i] - spin_cross[i]
     return jacobians, rates
+
+
+@njit(cache=True, error_model="numpy")
+def _hinge_rates(axes, anchors, qvel, carries, spin):
+    """Per hinge d: (da_d/dt) qvel_d, and dp_d/dt = sum_e spin_e x (p_d - p_e) over its carriers."""
+    dofs = axes.shape[0]
+    moment = np.empty((dofs, 3))  # spin_e x p_e
+    for e in range(dofs):
+        moment[e] = _cross(spin[e], anchors[e])
+    axis_rate = np.empty((dofs, 3))
+    anchor_velocity = np.empty((dofs, 3))
+    carried, carried_moment = np.empty(3), np.empty(3)
+    for d in range(dofs):
+        carried[:], carried_moment[:] = 0.0, 0.0
+        for e in range(dofs):
+            if carries[d, e]:
+                carried += spin[e]
+                carried_moment += moment[e]
+        rate = _cross(carried, axes[d])
+        shift = _cross(carried, anchors[d])
+        for i in range(3):
+            axis_rate[d, i] = rate[i] * qvel[d]
+            anchor_velocity[d, i] = shift[i] - carried_moment[i]
+    return axis_rate, anchor_velocity
+
+
+@njit(cache=True, error_model="numpy")
+def _in_plate_axes(frame, world):
+    """The rows of ``world`` (world axes) in the plate's axes (the columns of ``frame``)."""
+    local = np.zeros((world.shape[0], 3))
+    for k in range(world.shape[0]):
+        for i in range(3):
+            local[k, i] = (
+                frame[0, i] * world[k, 0] + frame[1, i] * world[k, 1] + (frame[2, i] * world[k, 2])
+            )
+    return local
 
 
 def _turns(model: mujoco.MjModel, dof: int, body: int, after: int | None = None) -> bool:
