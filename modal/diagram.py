@@ -575,8 +575,7 @@ def compute_diagram(
         Its metadata also has ``elapsed_seconds``, ``resumed_rows`` and ``resolved_fraction``;
         the array ``resolved`` is False where max|mu| is not a resolved number (above
         RESOLVED_MAX_MULTIPLIER, or the refinement stopped unconverged: modal.solvers.resolution,
-        the
-        meaning of a chain diagram's ``resolved``).
+        the meaning of a chain diagram's ``resolved``).
 
     Raises
     ------

@@ -364,8 +364,7 @@ def floquet(
 
     air : AirCondition, optional
         The air around the wing (docs/derivations/air.md); default None, vacuum (the paper's model).
-        A
-        density ratio of 0 is vacuum too: the same code and result, to the bit.
+        A density ratio of 0 is vacuum too: the same code and result, to the bit.
 
     Returns
     -------

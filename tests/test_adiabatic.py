@@ -1,11 +1,9 @@
 """The adiabatic Floquet method (modal.solvers.adiabatic, docs/derivations/floquet_method.md)
-against
-DOP853,
+against DOP853,
 the splitting method and its own exact structure.
 
 Method error, as measured (docs/derivations/floquet_method.md, sections 6 and 7): the step rule
-keeps
-the relative error of max|mu| below 1e-5 per band of Phi (fitted so; the largest seen on
+keeps the relative error of max|mu| below 1e-5 per band of Phi (fitted so; the largest seen on
 51,686 8 + 4 column points was 9.0e-6, at DOP853 reference points 4.3e-6 for 8 + 4 and
 2.3e-6 for 12 + 10), and stable undamped points sit on |mu| = 1 to round-off (6.4e-14).
 Tolerances below are set from these: 2e-5 relative on max|mu| (twice the rule's bound,

@@ -1,9 +1,8 @@
 """Single points say what the diagrams say: refinement, the resolved flag, strict JSON.
 
 The rule (modal.solvers.resolution): max|mu| above RESOLVED_MAX_MULTIPLIER = 100 is not a number of
-the
-wing (it grows with the mode count and with N: docs/derivations/where_the_paper_is_wrong.md, section
-2),
+the wing (it grows with the mode count and with N: docs/derivations/where_the_paper_is_wrong.md,
+section 2),
 and a refinement that stopped at its cap is not converged. Diagrams carry the mask
 ``resolved``, single points ``"resolved"`` and ``"unresolved_reasons"``.
 """

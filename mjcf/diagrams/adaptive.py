@@ -6,8 +6,7 @@ stages checkpointed under the level's name), and classify them by the ladder's v
 limit in N of Eq. (43) (mjcf.diagrams.ladder.ladder_diagram). The oracle is the modal model's
 diagram of the same mesh and Theta for the chain's continuum limit, the section-rigid beam
 like with like (modal.definition.wing.WingDefinition.chain_limit), at few modes: cheap, and with
-tongues
-where the chain's are (docs/derivations/chain_diagrams.md, section 4).
+tongues where the chain's are (docs/derivations/chain_diagrams.md, section 4).
 
 A computed point gets exactly the staged sweep's values; a filled point gets the ladder's
 verdict from its cell's corners and no value (NaN, ``computed`` False). The per-N diagrams

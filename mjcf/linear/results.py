@@ -56,8 +56,7 @@ class MujocoFloquet(MultiplierSummary):
         dict
             ``extra`` merged with the method, N, h, max|mu|, the growth, the verdict,
             ``resolved`` and ``unresolved_reasons`` (modal.solvers.resolution) and the multipliers
-            as
-            [re, im] pairs.
+            as [re, im] pairs.
         """
         extra = {
             k: (v.tolist() if isinstance(v, np.ndarray) else v)

@@ -14,8 +14,7 @@ section 2.3) the force is carried by the normal and chordwise coefficients
 
 (C_T > 0 along the direction of travel of the leading edge). Incidences outside [0, 90 deg]
 follow from the plate's symmetry (docs/derivations/air.md section 2.3), so only the acute incidence
-is
-ever evaluated. The fits are taken as independent of the Reynolds number in that range.
+is ever evaluated. The fits are taken as independent of the Reynolds number in that range.
 
 The fits are not symmetric about 90 deg as a plate's coefficients are (C_L(90) = 0.10,
 dC_N/d alpha (90) = 0.24 instead of 0), so the extended coefficients have a step in C_T and

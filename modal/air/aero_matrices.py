@@ -7,8 +7,7 @@ Eq. (21), F_wA = int L_z chi_w and F_gammaA = int M chi_gamma, are to first orde
 
 so Eq. (30) in air reads (M + M_a) q** + (C + C_a(tau)) q* + (S(tau) + K_a(tau)) q = F_0(tau)
 (docs/derivations/air.md section 3). Every strip derivative is a sum of products of a function of
-the
-rigid motion alone and a function of the span alone (docs/derivations/air.md section 3.2), so
+the rigid motion alone and a function of the span alone (docs/derivations/air.md section 3.2), so
 
     C_a(tau) = rho-hat sum_k f_k(tau) C_k,    K_a(tau) = rho-hat sum_k f_k(tau) K_k,
 

@@ -17,16 +17,14 @@ stiffness Kbar = s^2 S_omega + sym mean(K - s^2 S_omega) = V diag(lam) V^T:
   smooth at stroke reversal, so the vacuum method's trigonometric fit of E(tau) would not
   converge);
 * exact drifts of x** + lam x = 0 (modal.solvers.adiabatic_setup.exact_flows) and exact damped
-kicks,
-  the flow of p* = -K_e x - C_e p over the kick's weight b with x held:
+  kicks, the flow of p* = -K_e x - C_e p over the kick's weight b with x held:
   p <- p - b phi_1(-b C_e) (K_e x + C_e p), phi_1(z) = (e^z - 1)/z by its series to round-off.
 
 The kicks are no longer shears, so the map is not symplectic, but det of each kick is
 exp(-b tr C_e) exactly and the drifts have det 1: det Q = exp(-sum_k b_k tr C_e(tau_k)), the
 discrete Liouville formula, to round-off. With damping in the kicks SRKN_11^b is of fourth
-order (measured, docs/derivations/air.md section 4). Propagation is batched numpy over the points of
-a
-column with equal retained size.
+order (measured, docs/derivations/air.md section 4). Propagation is batched numpy over the
+points of a column with equal retained size.
 """
 
 from __future__ import annotations

@@ -1,8 +1,7 @@
 """The linearised system in air for one wing, feathering stroke and density ratio.
 
 (M + M_a) q** + (C_s + C_a(tau)) q* + (S(tau) + K_a(tau)) q = 0 (docs/derivations/air.md section 3),
-with
-the structure's Eq. (30) (S(tau) = s^2 S_omega + the inertial terms of Eq. 36 at mass level,
+with the structure's Eq. (30) (S(tau) = s^2 S_omega + the inertial terms of Eq. 36 at mass level,
 C_s its damping: 2 zeta M for the paper's 2 zeta I, or a damping matrix) and the quasi-steady
 loads of modal.air.aero_matrices. The added mass is constant, so the system is put in the mass-
 normalised coordinates of the wing in air, y = L_a^T q with M + M_a = L_a L_a^T: the structural
@@ -35,8 +34,7 @@ class AirCondition:
     ----------
     density_ratio : float
         rho-hat = rho R^2 / m_0 (docs/derivations/air.md section 1.2), >= 0; 0 is vacuum, the
-        paper's
-        model, computed by the vacuum code unchanged.
+        paper's model, computed by the vacuum code unchanged.
     model : QuasiSteadyModel
         The quasi-steady loads and their switches (default all on).
     medium : dict or None

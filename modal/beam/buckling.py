@@ -4,8 +4,7 @@ A clamped-free beam (flatwise EI, torsion GJ, rigid in its own chord plane) carr
 chordwise load f(x) on its elastic axis. A section rigid in its plane turns flatwise
 curvature into in-plane curvature of the EA when it twists, Y'' = -gamma w'' with
 Y(0) = Y'(0) = 0 (modal.beam.section_lag, docs/derivations/lag_kinematics.md section 4). With the
-in-plane
-bending moment of the load
+in-plane bending moment of the load
 
     M(x) = int_x^R f(x1) (x1 - x) dx1      (M(R) = M'(R) = 0, M'' = f),
 

@@ -64,8 +64,7 @@ def section_lag_couplings(wing) -> dict[str, np.ndarray]:
     the chord tilts by Y' in the wing plane. The paper's v = 0 drops both. Work of the
     zeroth-order in-plane inertial forces on these second-order displacements adds, per
     unit frame rate (derivation in docs/derivations/lag_kinematics.md; each checked against the
-    MuJoCo
-    chain's identified matrices):
+    MuJoCo chain's identified matrices):
 
       W(x)   = int_x^R m x1 (x1 - x) dx1           (spanwise force on Y: a_z and w_x w_y)
       U(x)   = int_x^R m (e_O e + k_m^2) dx1        (chordwise force on the chord tilt)

@@ -102,8 +102,7 @@ class SolverSettings:
         adiabatic elimination of the fast modes with exact-drift splitting (default; its step
         count follows the drive, modal.solvers.adiabatic), or the symplectic splitting at
         ``steps_per_cycle`` steps per cycle of the fastest mode (modal.solvers.kernels). Single
-        points
-        (``floquet``) always use the splitting, which gives the whole monodromy.
+        points (``floquet``) always use the splitting, which gives the whole monodromy.
     steps_per_cycle : float
         Splitting: steps per cycle of the frequency that sets the step, in [2, 1e4] (default 5).
     minimum_steps : int

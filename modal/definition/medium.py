@@ -2,8 +2,7 @@
 
 The aerodynamic loads scale with the fluid's density through one nondimensional group, the
 density ratio rho_hat = rho R^2 / m_0 (docs/derivations/air.md section 1); the viscosity only enters
-the
-reported Reynolds number. ``VACUUM`` is the default everywhere, and with it every result is
+the reported Reynolds number. ``VACUUM`` is the default everywhere, and with it every result is
 the paper's, unchanged to the bit.
 
 Reference values (each at the stated state):

@@ -53,11 +53,10 @@ class WingDefinition:
     """A thin-beam wing (leading-edge spar) in bending w and torsion gamma.
 
     All quantities are nondimensional (Eqs. 22-27, docs/derivations/model.md section 1). A
-    distribution
-    is a number, an ``{xi, values}`` table or a vectorised callable of xi = x/R in [0, 1]
-    (modal/definition/distributions.py); each is stored as a ``Distribution`` and checked against
-    its
-    physical range (modal/definition/quantities.py) on 257 points of the span. Defaults are Table 2.
+    distribution is a number, an ``{xi, values}`` table or a vectorised callable of xi = x/R
+    in [0, 1] (modal/definition/distributions.py); each is stored as a ``Distribution`` and
+    checked against its physical range (modal/definition/quantities.py) on 257 points of the
+    span. Defaults are Table 2.
 
     Attributes
     ----------

@@ -2,9 +2,8 @@
 
 The method (measured, and compared with four other families of methods, in
 docs/derivations/floquet_method.md): per point, K(tau) = Kbar + B(tau) with Kbar the mean over the
-period
-and B(tau) = sum_r w_r(Phi) g_r(tau) M_r (modal.beam.drive_terms). In the eigenbasis of Kbar the
-modes above a cutoff omega_e are fast and far from any resonance with the drive, whose
+period and B(tau) = sum_r w_r(Phi) g_r(tau) M_r (modal.beam.drive_terms). In the eigenbasis of Kbar
+the modes above a cutoff omega_e are fast and far from any resonance with the drive, whose
 harmonics that matter are few: they follow it quasi-statically, and are eliminated by the
 exact static correction at every kick,
 
@@ -13,16 +12,14 @@ exact static correction at every kick,
 sampled at ELIMINATION_SAMPLES times and carried as a trigonometric series. The retained
 system x** + diag(lam_r) x + K_eff(tau) x = 0 is integrated by the project's Blanes-Moan SRKN_11^b
 splitting (modal.solvers.splitting) with exact drifts of x** + lam x = 0 and kicks with K_eff only,
-so
-every stage is symplectic and stable undamped multipliers stay on |mu| = 1 to round-off.
+so every stage is symplectic and stable undamped multipliers stay on |mu| = 1 to round-off.
 
 Step control per point, a priori: N steps per pi follow the drive amplitude and the
 kinematics' bandwidth, not omega_max (``steps_for``); the cutoff is omega_e = (2 pi / T)(N - m)
 with m the drive's highest significant harmonic, so every retained pair sum stays below the
 first strong step alias 4 pi N / T (a kick sequence samples B at the step and resonates where
 omega_i + omega_j reaches it, a spurious tongue; docs/derivations/floquet_method.md, section 4). A
-point
-whose eliminated modes are not stiff against the drive (lam_f < KAPPA sum_j max|B_fj|) gets
+point whose eliminated modes are not stiff against the drive (lam_f < KAPPA sum_j max|B_fj|) gets
 the next step count. Weakly unstable results (1e-5 < mu - 1 < RECHECK_BAND) are recomputed
 with RECHECK_SHIFT more steps per pi and the smaller value kept: that removes the weak
 remaining alias of the first kind, whose position moves with N while a true tongue's does not.
@@ -38,8 +35,8 @@ the finer is kept. A point above the stiffness's ``refine_below`` (for Eq. 36
 modal.solvers.resolution.CERTAINLY_UNRESOLVED, 316: its refined value is certainly above 100, so not
 resolved, and unstable; none for the chain, whose staged sweep decides) is not refined: its
 digits would not be reported. No Richardson credit is taken: with the cutoff tied to N the
-elimination
-error does not fall at a fixed order (at Phi = 165 deg, s = 0.467, Theta = 120 deg, N = 40 the
+elimination error does not fall at a fixed order (at Phi = 165 deg, s = 0.467, Theta = 120 deg, N =
+40 the
 changes from 96 to 768 steps were 5.0e-5, 7.4e-5, 4.2e-5 while the errors were 1.2e-4, 4.3e-5,
 1.6e-6). A point that would need more than MAX_REFINED_STEPS keeps its finest value and its
 steps are stored negated (docs/derivations/floquet_method.md, section 5).

@@ -13,8 +13,7 @@ Points of equal retained size are propagated together in SIMD lanes (point index
 large retained sizes use BLAS for the kicks. There are two small entry points
 (propagate_group, propagate_point), each compiled on first use only, and the set-up and the
 grouping are numpy (modal.solvers.adiabatic_setup, modal.solvers.adiabatic): numba's compile time is
-most
-of a cold start.
+most of a cold start.
 """
 
 from __future__ import annotations

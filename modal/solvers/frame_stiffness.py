@@ -5,8 +5,7 @@ sum a_i L_i (modal.beam.frame_form) is grouped by powers of Phi for the kernels 
 modal.floquet, using w and a of the feather frame (docs/derivations/model.md, section 6):
 
     w_x = (Theta/2) theta-hat*,  w_y = (Phi/2) phi-hat* sin(theta),  w_z = (Phi/2) phi-hat*
-    cos(theta),
-    a_x = (Theta/2) theta-hat**,
+    cos(theta), a_x = (Theta/2) theta-hat**,
     a_y = (Phi/2) (phi-hat** sin(theta) + (Theta/2) phi-hat* theta-hat* cos(theta)),
     a_z = (Phi/2) (phi-hat** cos(theta) - (Theta/2) phi-hat* theta-hat* sin(theta)),
 

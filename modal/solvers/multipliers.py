@@ -127,8 +127,7 @@ class FloquetResult(MultiplierSummary):
         ``log10_abs_determinant`` is log10 |det Q| from the LU factors (null only for an
         exactly singular Q), so it never overflows. Exactly, det Q = exp(-4 pi zeta n) for
         the paper's damping (1 undamped, docs/derivations/model.md); far beyond the resolved range
-        the
-        small multipliers, and so det Q, are round-off of the large ones.
+        the small multipliers, and so det Q, are round-off of the large ones.
         """
         with np.errstate(over="ignore", under="ignore"):
             determinant = float(np.linalg.det(self.monodromy))

@@ -5,8 +5,7 @@ G x G paper mesh, G = 601), in one run on this machine:
 
 1. two whole ``flapwing diagram --grid G --theta 120 --modes NW,NG`` processes, which use the
    default adiabatic method (docs/derivations/floquet_method.md): cold (an empty numba cache) and
-   warm
-   (the cache the cold one wrote): wall time, and peak resident memory of the process tree
+   warm (the cache the cold one wrote): wall time, and peak resident memory of the process tree
    (``os.wait4``). The diagram is kept in OUT/diagrams/NW_NG/ and is used below;
 2. the splitting method (the previous kernel: steps following the fastest mode,
    modal.floquet's "splitting") in this process on all cores: on the whole mesh for up to

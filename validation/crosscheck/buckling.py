@@ -1,8 +1,7 @@
 """Lateral buckling records shared by ``flapwing buckling`` and the ``lateral-buckling`` case.
 
 The modal coefficient comes from modal.beam.buckling, the chain's per N from mjcf.linear.buckling;
-the
-chain's values are extrapolated in N here (docs/derivations/buckling.md).
+the chain's values are extrapolated in N here (docs/derivations/buckling.md).
 """
 
 from __future__ import annotations

@@ -2,8 +2,7 @@
 beam and the chain.
 
 Table 1 (modal/definition/fliers.py) gives Phi and, for some fliers, s = omega_w1/omega. A flier
-with
-both is judged on every diagram of a Theta by the fraction of its box's mesh points that
+with both is judged on every diagram of a Theta by the fraction of its box's mesh points that
 are unstable (a single value of Phi or s takes the nearest mesh line; s beyond the mesh is
 cut at its top; ">> 1" lies above the plotted ratios and is not judged). Fliers with Phi
 only are listed as not judged.

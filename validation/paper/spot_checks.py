@@ -12,8 +12,7 @@ stiffness; on an adaptive mesh, of its computed points), the same chain is run u
   with the same steps, so their difference is the truncation alone;
 * MuJoCo's time-stepped map at the three steps of chain_points.STEP_LADDER (extrapolated
   in h; first order under feathering, docs/derivations/lag_kinematics.md) and the restarted
-  rollouts,
-  at a few points of the first N.
+  rollouts, at a few points of the first N.
 
 In a fluid (mjcf.diagrams.air) the whole chain is its continuous-time map in the fluid
 (mjcf.air.continuous: structure and added mass identified, drag and lift tabulated at the Magnus

@@ -160,8 +160,7 @@ def work_items(wing, theta, strokes, ratios, segments, settings) -> list[WorkIte
     (27 s of CPU at N = 20, P = 200, both starts) and one that breaks at once a few, so whole
     rows left one worker running alone at the end of a map. Each block identifies the row's
     chain again (mjcf.amplitude.row.amplitude_row; 0.06 s of CPU at N = 20); the points' values do
-    not
-    depend on the blocks.
+    not depend on the blocks.
 
     Parameters
     ----------
