@@ -43,7 +43,7 @@ from ..linear.continuous import (
     MAGNUS_REFINE_TOLERANCE,
     MAGNUS_STEP_CAP,
     continuous_model,
-    refined_magnus,
+    refined_steps,
 )
 
 
@@ -152,11 +152,17 @@ def critical_start(
     -------
     CriticalStart
     """
-    monodromy = magnus_monodromy(system, condition, kinematics, steps)
-    converged = None
-    if refine(float(np.abs(np.linalg.eigvals(monodromy)).max())):
-        monodromy, steps, change = refined_magnus(
-            system, condition, kinematics, steps, MAGNUS_REFINE_TOLERANCE, MAGNUS_STEP_CAP
+    first = magnus_monodromy(system, condition, kinematics, steps)
+    monodromy, converged = first, None
+    if refine(float(np.abs(np.linalg.eigvals(first)).max())):
+
+        def period_map(count: int) -> np.ndarray:  # the first map is not integrated twice
+            return (
+                first if count == steps else magnus_monodromy(system, condition, kinematics, count)
+            )
+
+        monodromy, steps, change = refined_steps(
+            period_map, steps, MAGNUS_REFINE_TOLERANCE, MAGNUS_STEP_CAP
         )
         converged = change <= MAGNUS_REFINE_TOLERANCE
     multipliers, vectors = np.linalg.eig(monodromy)
