@@ -303,3 +303,15 @@ def test_the_critical_multiplier_is_refined_like_the_continuous_estimator():
     assert critical.resolution.resolved
     assert abs(critical.max_multiplier / reference.max_multiplier - 1) < MAGNUS_REFINE_TOLERANCE
     assert critical.stable
+
+
+def test_a_run_too_short_for_the_linear_growth_is_unsettled_not_decays():
+    # The lag tongue's middle (Phi = 180 deg, s = 0.873, e = e_A = 0; mu = +1.461, ln max|mu|
+    # = 0.379 at N = 6, measured): one period grows a start by e^0.379 = 1.46 < 2, so its
+    # envelope stays below twice the start, which a linearly stable point would call decays;
+    # an unstable one run too briefly is unsettled. Ten periods grow it e^3.8 = 44 times.
+    short = _run(UNCOUPLED, 180.0, 0.873, periods=1)
+    assert not short.critical.stable and short.critical.growth_per_period < math.log(2.0)
+    assert [s.outcome for s in short.starts] == ["unsettled", "unsettled"]
+    longer = _run(UNCOUPLED, 180.0, 0.873, periods=10)
+    assert all(s.outcome != "decays" for s in longer.starts)

@@ -293,6 +293,7 @@ def _plan(chain, system, condition, wing, settings, critical):
         breaking_angle=math.radians(settings.breaking_angle_deg),
         damped=settings.joint_damping > 0.0,
         stable=critical.stable,
+        growth_per_period=critical.growth_per_period,
     )
     return plan, reference
 

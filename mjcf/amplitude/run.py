@@ -94,6 +94,9 @@ class RunPlan:
         Whether the chain dissipates (joint damping).
     stable : bool
         The critical multiplier's verdict.
+    growth_per_period : float
+        ln max|mu|: a linearly unstable start that has not doubled is ``unsettled`` when the
+        periods run are too few for this growth to double it, ``decays`` otherwise.
     """
 
     motion: PrescribedMotion
@@ -106,6 +109,7 @@ class RunPlan:
     breaking_angle: float
     damped: bool
     stable: bool
+    growth_per_period: float = 0.0
 
 
 def advance(plan: RunPlan, tracks: list[StartTrack], progress=None) -> None:
@@ -274,8 +278,9 @@ def verdict(
         return "decays"
     if not final:
         return None
-    if peak <= NOT_GROWN * start:
-        return "decays"
+    if peak <= NOT_GROWN * start:  # too few periods for a linear growth to double: unsettled
+        too_short = not plan.stable and plan.growth_per_period * envelope.size < math.log(NOT_GROWN)
+        return "unsettled" if too_short else "decays"
     if grown and int(np.argmax(envelope)) <= envelope.size - PLATEAU_PERIODS:
         return "saturates"  # bounded: its maximum lies well before the end
     return "unsettled"
