@@ -10,8 +10,6 @@ from pathlib import Path
 from flapwing.modal.definition import quantities as qty
 from flapwing.modal.definition.errors import ParameterError
 
-# the wing files of examples/, beside the package folders of an editable install
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 # The exit status of a run that finished and wrote its report, but in which an asserted
 # agreement tolerance was missed (validate, demo): a result, not a bug (1) or bad input (2)
 EXIT_TOLERANCE_MISSED = 4

@@ -7,6 +7,7 @@ from dataclasses import asdict
 from flapwing.mjcf.diagrams.ladder import LADDER_TEXT
 from flapwing.modal.definition import quantities as qty
 from flapwing.modal.definition.errors import ParameterError
+from flapwing.modal.wingfile.examples import example_wing_file
 from flapwing.validation.cli import options, outputs
 from flapwing.validation.text import percent
 
@@ -27,7 +28,7 @@ docs/derivations/where_the_paper_is_wrong.md explains the comparison and gives t
 """
 DEFAULT_THETAS = "0,60,120,150"
 DEFAULT_SPOT = "100,10,2"
-HAWKMOTH = options.EXAMPLES / "hawkmoth.toml"
+HAWKMOTH = example_wing_file("hawkmoth.toml")
 
 
 def add_arguments(parser) -> None:

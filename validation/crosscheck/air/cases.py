@@ -19,12 +19,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 from flapwing.modal.wingfile.config import load_wing_file
+from flapwing.modal.wingfile.examples import example_wing_file
 from flapwing.modal.wingfile.physical import PhysicalWing, table2_physical
 
-EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 MEDIA = ("vacuum", "air", "helium")
 # frequencies, modal against the chain extrapolated in N: the target asked of the two models
 MODAL_CHAIN_TOLERANCE = 0.01
@@ -55,7 +54,7 @@ LINEAR_TIP_DEFLECTION = 0.3
 
 def manduca() -> PhysicalWing:
     """The Manduca sexta forewing of examples/manduca_sexta.toml."""
-    return load_wing_file(EXAMPLES / "manduca_sexta.toml").physical
+    return load_wing_file(example_wing_file("manduca_sexta.toml")).physical
 
 
 @dataclass(frozen=True)

@@ -19,9 +19,9 @@ from flapwing.modal.definition.damping import ModalDamping
 from flapwing.modal.definition.medium import AIR, HELIUM, Medium
 from flapwing.modal.definition.wing import WingDefinition
 from flapwing.modal.wingfile.config import load_wing, load_wing_file
+from flapwing.modal.wingfile.examples import example_wing_file
 from flapwing.modal.wingfile.physical import PhysicalWing
 
-EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 PAPER_ZETA = 0.10  # the paper's Fig. 16
 MODAL_MODEL = "section-rigid lag kinematics, like with like (k_A = 0, e_A = e)"
 
@@ -105,8 +105,8 @@ class StudyWing:
 
 WINGS = {
     "table2": StudyWing(
-        "table2", "Table 2 at its physical size", EXAMPLES / "table2_physical.toml"
+        "table2", "Table 2 at its physical size", example_wing_file("table2_physical.toml")
     ),
-    "manduca": StudyWing("manduca", "Manduca sexta", EXAMPLES / "manduca_sexta.toml"),
+    "manduca": StudyWing("manduca", "Manduca sexta", example_wing_file("manduca_sexta.toml")),
 }
 MEDIA = {"air": AIR, "helium": HELIUM}
