@@ -2,6 +2,7 @@
 that the air study and the paper check read. An editable install maps the folders, so a
 package or a data file forgotten in pyproject.toml shows only in a wheel."""
 
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -41,11 +42,21 @@ def test_every_example_wing_file_is_package_data():
 
 @pytest.mark.slow  # builds a wheel (setuptools from the package index): about 10 s
 def test_the_wheel_holds_the_packages_and_the_examples(tmp_path):
+    # from a copy: setuptools builds in the source tree, and the checkout gets no build/
+    source = tmp_path / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy2(ROOT / name, source / name)
+    for folder in {*FOLDERS.values()}:
+        shutil.copytree(
+            ROOT / folder, source / folder, ignore=shutil.ignore_patterns("__pycache__")
+        )
+    wheels = tmp_path / "wheels"
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheels), str(source)],
         check=True,
     )
-    (wheel,) = tmp_path.glob("*.whl")
+    (wheel,) = wheels.glob("*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     for package in _packages_on_disk():
         assert package.replace(".", "/") + "/__init__.py" in names, package

@@ -1,6 +1,9 @@
 """Regenerate Figs. 8-18 and Table 1 of the paper: PNG, data and a Markdown note each.
 
-Every note states what the paper says and what this run measured on the same mesh.
+Every note states what the paper says and what this run measured on the same mesh. Each
+``figure_NN`` (and ``table_01``) takes the :class:`FigureRun` (the output folder, the (Phi, s)
+mesh and the diagram cache), writes its PNG, data and note into the run's folder, and returns
+the :class:`Note`; ``FIGURES`` maps the keys of ``flapwing figures --only`` to them.
 """
 
 from __future__ import annotations
@@ -180,16 +183,6 @@ def figure_08(run: FigureRun) -> Note:
     (a) the Strutt diagram, (b) the (q, a) region that 0 <= Phi <= 180 deg maps to, (c) the
     single bending mode at Theta = 0 from the Mathieu reduction with its tongue boundaries.
     Writes fig08.png, fig08.npz and fig08.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     reduction = mathieu.single_mode_reduction(baseline(**SINGLE_MODE))
     fig, axes = plotting.figure_grid(1, 3)
@@ -285,16 +278,6 @@ def figure_09(run: FigureRun) -> Note:
     """Fig. 9: tip responses of the single mode at s = 0.85, Phi = 90..170 deg.
 
     Initial w-hat(1) = 0.01, ten flap periods each. Writes fig09.png, .npz and .md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     cases = [
         (label, FlightCondition(stroke, 0.85), "bending")
@@ -316,16 +299,6 @@ def figure_10(run: FigureRun) -> Note:
     """Fig. 10: tip responses of the single mode at Phi = 150 deg, s = 0.5..1.3.
 
     Initial w-hat(1) = 0.01, ten flap periods each. Writes fig10.png, .npz and .md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     cases = [
         (label, FlightCondition(150, ratio), "bending")
@@ -349,16 +322,6 @@ def figure_13(run: FigureRun) -> Note:
     At the most unstable s of each kind (torsion, coupled, bending) on 0.3 <= s <= 0.9
     (modal.classification), each from a bending and a torsion tip perturbation. Writes
     fig13.png, .npz and .md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     wing = baseline(**TWO_MODES)
     kinds = classify_instabilities(wing, 150.0, np.linspace(0.3, 0.9, 121))
@@ -408,16 +371,6 @@ def figure_11(run: FigureRun) -> Note:
 
     With the exact Mathieu boundaries on the Theta = 0 panel, and the count of points where
     Floquet and Strutt verdicts differ. Writes fig11.png, one .npz per Theta and fig11.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     wing = baseline(**SINGLE_MODE)
     panels = [
@@ -458,16 +411,6 @@ def figure_12(run: FigureRun) -> Note:
     (a) the exact union of the two uncoupled Mathieu equations (e = e_A = 0), (b) the
     Floquet diagram of the uncoupled wing, (c) of the coupled baseline. Writes fig12.png,
     fig12a/b/c data and fig12.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     uncoupled, coupled = _uncoupled_wing(**TWO_MODES), baseline(**TWO_MODES)
     bending, torsion = (
@@ -532,16 +475,6 @@ def figure_14(run: FigureRun) -> Note:
     """Fig. 14: one, two and three modes at Theta = 0.
 
     Writes fig14.png, one .npz per mode count and fig14.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     one = baseline(**SINGLE_MODE)
     panels = [
@@ -585,16 +518,6 @@ def figure_15(run: FigureRun) -> Note:
     """Fig. 15: three modes at Theta = 0, 60, 120 and 150 deg, against the single mode.
 
     Writes fig15.png, one .npz per Theta and fig15.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     wing = baseline(**THREE_MODES)
     panels = [(f"({chr(97 + i)}) Θ = {t:g}°", wing, t) for i, t in enumerate(FEATHER_STROKES)]
@@ -634,16 +557,6 @@ def figure_16(run: FigureRun) -> Note:
     """Fig. 16: the paper's damping zeta = 0, 0.02, 0.10, three modes, Theta = 120 deg.
 
     Writes fig16.png, one .npz per zeta and fig16.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     zetas = (0.0, 0.02, 0.10)
     panels = [
@@ -682,16 +595,6 @@ def figure_17(run: FigureRun) -> Note:
 
     e_O and e_A keep their Table 2 values. Writes fig17.png, one .npz per offset and
     fig17.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     offsets = (-0.10, 0.0, 0.10)
     panels = [(f"e = {e:+.1f}c", baseline(**THREE_MODES, cg_offset=e), 120.0) for e in offsets]
@@ -726,16 +629,6 @@ def figure_18(run: FigureRun) -> Note:
 
     Compared with the baseline e_O = 0.1c. Writes fig18.png, one .npz per offset and
     fig18.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     axes_offsets = (
         0.0,
@@ -775,16 +668,6 @@ def table_01(run: FigureRun) -> Note:
     """Table 1: the fliers and mechanisms on the exact single-mode diagram (Theta = 0).
 
     Writes table01.png, table01.json and table01.md.
-
-    Parameters
-    ----------
-    run : FigureRun
-        The output folder, the (Phi, s) mesh and the diagram cache.
-
-    Returns
-    -------
-    Note
-        What the paper says and what this run measured.
     """
     wing = baseline(**SINGLE_MODE)
     exact = mathieu.single_mode_reduction(wing).unstable(run.strokes, run.ratios)
