@@ -231,25 +231,28 @@ def work_items(cases, segments) -> list[WorkItem]:
             items[key(case, run)] = WorkItem(
                 key(case, run),
                 chain_multiplier,
-                (
-                    case.chain_wing,
-                    run.flap_stroke_deg,
-                    run.ratio,
-                    case.feather_stroke_deg,
-                    run.segments,
-                    case.zeta,
-                    run.hinge_order,
-                    run.h_omega_max,
-                ),
+                keywords=_point(case, run.flap_stroke_deg, run.ratio, run.segments)
+                | {"hinge_order": run.hinge_order, "h_omega_max": run.h_omega_max},
             )
         for stroke, ratio in case.points:  # the rollout estimator against the stepped map
             name = key(case, ChainRun(stroke, ratio, segments[0]), ROLLOUT)
             items[name] = WorkItem(
-                name,
-                rollout_fit,
-                (case.chain_wing, stroke, ratio, case.feather_stroke_deg, segments[0], case.zeta),
+                name, rollout_fit, keywords=_point(case, stroke, ratio, segments[0])
             )
     return list(items.values())
+
+
+def _point(case, stroke: float, ratio: float, segments: int) -> dict:
+    """The keyword arguments of :func:`chain_multiplier` and :func:`rollout_fit` that place a
+    run of ``case``."""
+    return {
+        "wing": case.chain_wing,
+        "flap_stroke_deg": stroke,
+        "ratio": ratio,
+        "feather_stroke_deg": case.feather_stroke_deg,
+        "segments": segments,
+        "zeta": case.zeta,
+    }
 
 
 def value(results: dict, case: ValidationCase, run: ChainRun, suffix: str = ""):

@@ -418,39 +418,55 @@ def spot_items(
     list of WorkItem
     """
     tag, stepped_tag = digest(wing, theta, fluid), digest(wing, theta, estimators=True)
-    medium = () if fluid is None else (fluid,)
+    medium = {} if fluid is None else {"fluid": fluid}
     items = []
     for points, n in zip(checked_points(strokes, ratios, plan, first_values), segments):
         for row, column in points:
-            phi, s = float(strokes[column]), float(ratios[row])
+            point = _point(wing, strokes[column], ratios[row], theta, n)
             items.append(
                 WorkItem(
-                    spot_key("continuous", theta, phi, s, n, tag),
+                    spot_key("continuous", theta, *_place(point), n, tag),
                     unreduced_point,
-                    (wing, phi, s, theta, n, *medium),
+                    keywords=point | medium,
                 )
             )
     if fluid is not None:
         return items
     first = segments[0]
     for row, column in time_stepped_points(strokes, ratios, plan, first_values):
-        phi, s = float(strokes[column]), float(ratios[row])
+        point = _point(wing, strokes[column], ratios[row], theta, first) | {"zeta": 0.0}
         for h in STEP_LADDER:
             items.append(
                 WorkItem(
-                    spot_key(f"stepped-h{h:g}", theta, phi, s, first, stepped_tag),
+                    spot_key(f"stepped-h{h:g}", theta, *_place(point), first, stepped_tag),
                     chain_multiplier,
-                    (wing, phi, s, theta, first, 0.0, BEND_TWIST, h),
+                    keywords=point | {"hinge_order": BEND_TWIST, "h_omega_max": h},
                 )
             )
         items.append(
             WorkItem(
-                spot_key("rollout", theta, phi, s, first, stepped_tag),
+                spot_key("rollout", theta, *_place(point), first, stepped_tag),
                 rollout_fit,
-                (wing, phi, s, theta, first, 0.0),
+                keywords=point,
             )
         )
     return items
+
+
+def _point(wing, stroke, ratio, theta: float, segments: int) -> dict:
+    """The keyword arguments that place a spot check: the chain's wing, condition and N."""
+    return {
+        "wing": wing,
+        "flap_stroke_deg": float(stroke),
+        "ratio": float(ratio),
+        "feather_stroke_deg": theta,
+        "segments": segments,
+    }
+
+
+def _place(point: dict) -> tuple[float, float]:
+    """(Phi, s) of a spot check's keywords (its store key's place)."""
+    return point["flap_stroke_deg"], point["ratio"]
 
 
 def compare(

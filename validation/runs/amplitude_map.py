@@ -182,7 +182,14 @@ def work_items(wing, theta, strokes, ratios, segments, settings) -> list[WorkIte
             f"amplitude/Theta{theta:g}/N{segments}/s{ratio:.9g}"
             f"/Phi{block[0]:.9g}-{block[-1]:.9g}#{digest}",
             amplitude_row,
-            (wing, theta, float(ratio), block, segments, settings),
+            keywords={
+                "wing": wing,
+                "feather_stroke_deg": theta,
+                "ratio": float(ratio),
+                "flap_strokes_deg": block,
+                "segments": segments,
+                "settings": settings,
+            },
         )
         for ratio in ratios
         for block in blocks

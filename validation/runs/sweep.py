@@ -17,7 +17,7 @@ import json
 import os
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from flapwing.modal.definition.errors import ParameterError, SimulationDiverged
@@ -27,7 +27,7 @@ CONNECT_SECONDS = 10  # how long a Dask scheduler has to answer
 
 @dataclass(frozen=True)
 class WorkItem:
-    """One independent computation of a sweep: ``function(*arguments)``.
+    """One independent computation of a sweep: ``function(*arguments, **keywords)``.
 
     Attributes
     ----------
@@ -37,11 +37,15 @@ class WorkItem:
         A picklable module-level function; its value must be JSON-serialisable.
     arguments : tuple
         Positional arguments (picklable).
+    keywords : dict
+        Keyword arguments (picklable; default none): name every argument whose meaning its
+        position does not make plain.
     """
 
     key: str  # unique and stable: the resume key
     function: Callable
-    arguments: tuple
+    arguments: tuple = ()
+    keywords: dict = field(default_factory=dict)
 
 
 class ResultStore:
@@ -97,7 +101,7 @@ def _call(item: WorkItem, retries: int) -> dict:
         try:
             return {
                 "key": item.key,
-                "value": item.function(*item.arguments),
+                "value": item.function(*item.arguments, **item.keywords),
                 "attempts": attempt + 1,
             }
         except Exception as exc:  # recorded per item: one bad point must not end a sweep
