@@ -640,7 +640,12 @@ BAD_INPUTS = (
         "wing damping",
         _write(WING, "[damping]\nzeta = 0.02\n"),
     ),
-    BadInput("amplitude in air", ("amplitude", *POINT, "--medium", "air"), "--medium"),
+    BadInput("amplitude in air at Theta = 0", ("amplitude", *POINT, "--medium", "air"), "--theta"),
+    BadInput(
+        "amplitude forced in air",
+        ("amplitude", *POINT, "--theta", "120", "--medium", "air", "--forced"),
+        "--medium",
+    ),
     BadInput(
         "amplitude map in a fluid",
         ("amplitude", "--grid", "3", "--medium", "1", "--out", "m"),

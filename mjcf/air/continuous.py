@@ -342,14 +342,42 @@ def magnus_transition(matrices: np.ndarray, span: float) -> np.ndarray:
     -------
     ndarray, shape (n, n)
     """
-    h = span / (matrices.shape[0] // 2)
     transition = np.eye(matrices.shape[1])
+    for step in _magnus_steps(matrices, span):
+        transition = step @ transition
+    return transition
+
+
+def magnus_states(matrices: np.ndarray, span: float, start: np.ndarray) -> np.ndarray:
+    """The linear solution from ``start`` at the ends of the Magnus steps of
+    :func:`magnus_transition` (the same steps, applied to a state).
+
+    Parameters
+    ----------
+    matrices : ndarray, shape (2 steps, n, n)
+        A at :func:`magnus_nodes`.
+    span : float
+    start : ndarray, shape (n,)
+
+    Returns
+    -------
+    ndarray, shape (steps + 1, n)
+        ``start`` first.
+    """
+    states = [np.asarray(start, dtype=float)]
+    for step in _magnus_steps(matrices, span):
+        states.append(step @ states[-1])
+    return np.array(states)
+
+
+def _magnus_steps(matrices: np.ndarray, span: float):
+    """exp(Omega) of each fourth-order Magnus step, in order (:func:`magnus_transition`)."""
+    h = span / (matrices.shape[0] // 2)
     for first, second in zip(matrices[0::2], matrices[1::2]):
         omega = 0.5 * h * (first + second) + (math.sqrt(3.0) / 12.0) * h * h * (
             second @ first - first @ second
         )
-        transition = scipy.linalg.expm(omega) @ transition
-    return transition
+        yield scipy.linalg.expm(omega)
 
 
 def air_period_map(

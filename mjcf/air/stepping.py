@@ -20,6 +20,17 @@ with D the joint damping, taken implicitly exactly as MuJoCo's Euler integrator 
 h_a the velocity part of the reaction. M + M_a is positive definite whatever the mass ratio,
 so the step is as stable as in vacuum (added mass only lowers the frequencies).
 
+Which velocity the fluid sees (``fluid_velocity``): in MuJoCo's semi-implicit Euler qvel is
+the backward difference of the positions, centred half a step before qpos, so the fluid's
+velocity-dependent loads come h/2 late and the step's map in a fluid converges at first order
+in h (``"lagged"``, MuJoCo's own choice, kept for the cross-checks that were measured with it;
+at the finite-amplitude step, N = 4, its max|mu| is 8 % off the continuous map's). With
+``"centred"`` the fluid's loads (MuJoCo's qfrc_fluid, h_a and the plate law) are taken at
+qvel + (h/2) a_prev, the velocity at the time of qpos to second order, a_prev the previous
+step's acceleration. The step leaves its qacc in qacc_warmstart, as mj_step does, so that a
+state of spec AIR_STATE (FULLPHYSICS and the warm start) continues a run exactly. The
+structure's own forces stay MuJoCo's, so at density 0 both choices are MuJoCo's Euler step.
+
 The homogenising force of the discrete rigid trajectory (mjcf.chain.motion) is computed for this
 step (:meth:`AirStepper.inverse`), so the undeformed wing is an exact solution in air too.
 """
@@ -34,12 +45,16 @@ import scipy.linalg
 from flapwing.modal.definition.errors import SimulationDiverged
 
 from ..chain import messages
-from ..chain.motion import PrescribedMotion
+from ..chain.motion import FULL_STATE, PrescribedMotion, state_slices
 from ..chain.rollouts import MAX_HINGE_ANGLE, MAX_SPEED
 from ..linear.results import MujocoFloquet
 from .added_mass import AddedMassReaction
 from .plate_kinematics import PlateKinematics
 from .plate_law import PlateLaw, generalised_force, plate_law
+
+FLUID_VELOCITIES = ("lagged", "centred")
+# the state of a run in a fluid: MuJoCo's full physics and the previous step's acceleration
+AIR_STATE = FULL_STATE | mujoco.mjtState.mjSTATE_WARMSTART
 
 
 class AirStepper:
@@ -53,12 +68,19 @@ class AirStepper:
     law : PlateLaw, optional
         The plates' flat-plate law (mjcf.air.plate_law.plate_law of the chain), applied with
         MuJoCo's forces; None: MuJoCo's own drag and lift (or vacuum).
+    fluid_velocity : {"lagged", "centred"}, optional
+        The velocity the fluid's loads are taken at (module docstring; default "lagged").
     """
 
-    def __init__(self, model: mujoco.MjModel, law: PlateLaw | None = None):
+    def __init__(
+        self, model: mujoco.MjModel, law: PlateLaw | None = None, fluid_velocity: str = "lagged"
+    ):
+        if fluid_velocity not in FLUID_VELOCITIES:
+            raise ValueError(f"fluid_velocity must be one of {FLUID_VELOCITIES}")
         self.model = model
         self.reaction = AddedMassReaction(model)
         self.law = law
+        self.fluid_velocity = fluid_velocity
         self._plates = PlateKinematics(model) if law is not None else None
         self._mass = np.zeros((model.nv, model.nv))
 
@@ -66,15 +88,35 @@ class AirStepper:
         """(M + M_a + h D, the forces except qfrc_applied) at the state in ``data``."""
         model = self.model
         mujoco.mj_fwdPosition(model, data)
+        if self.fluid_velocity == "centred":
+            return self._centred(data)
         mujoco.mj_fwdVelocity(model, data)
         mujoco.mj_fullM(model, data, self._mass)
         added, velocity_term = self.reaction.terms(data)
-        left = self._mass + added
-        left[np.diag_indices_from(left)] += model.opt.timestep * model.dof_damping
         right = data.qfrc_passive - data.qfrc_bias - velocity_term
         if self.law is not None:
             right = right + generalised_force(self.law, self._plates, data, model.opt.density)
-        return left, right
+        return self._left(added), right
+
+    def _centred(self, data: mujoco.MjData):
+        """:meth:`_left_and_right` with the fluid's loads at qvel + (h/2) qacc_warmstart."""
+        model = self.model
+        velocity = data.qvel.copy()
+        data.qvel[:] = velocity + 0.5 * model.opt.timestep * data.qacc_warmstart
+        mujoco.mj_fwdVelocity(model, data)
+        added, velocity_term = self.reaction.terms(data)
+        fluid = data.qfrc_fluid - velocity_term
+        if self.law is not None:
+            fluid = fluid + generalised_force(self.law, self._plates, data, model.opt.density)
+        data.qvel[:] = velocity
+        mujoco.mj_fwdVelocity(model, data)  # the structure's forces at the state's own qvel
+        mujoco.mj_fullM(model, data, self._mass)
+        return self._left(added), data.qfrc_passive - data.qfrc_fluid - data.qfrc_bias + fluid
+
+    def _left(self, added: np.ndarray) -> np.ndarray:
+        left = self._mass + added
+        left[np.diag_indices_from(left)] += self.model.opt.timestep * self.model.dof_damping
+        return left
 
     def acceleration(self, data: mujoco.MjData, applied: np.ndarray) -> np.ndarray:
         """qacc of the step from the state in ``data`` under the generalised force ``applied``.
@@ -106,6 +148,7 @@ class AirStepper:
             qfrc_applied during the step.
         """
         qacc = self.acceleration(data, applied)
+        data.qacc_warmstart[:] = qacc  # as mj_step leaves it: the next centred step reads it
         data.qvel[:] += self.model.opt.timestep * qacc
         mujoco.mj_integratePos(self.model, data.qpos, data.qvel, self.model.opt.timestep)
         data.time += self.model.opt.timestep
@@ -143,11 +186,41 @@ def homogenising_forces(motion: PrescribedMotion, stepper: AirStepper) -> np.nda
     """
     data = mujoco.MjData(stepper.model)
     qpos, qvel, qacc = motion.rigid_trajectory()
+    previous = np.roll(qacc, 1, axis=0)  # the acceleration of the step before (periodic)
     forces = np.empty_like(qacc)
     for k in range(qpos.shape[0]):
-        data.qpos[:], data.qvel[:] = qpos[k], qvel[k]
+        data.qpos[:], data.qvel[:], data.qacc_warmstart[:] = qpos[k], qvel[k], previous[k]
         forces[k] = stepper.inverse(data, qacc[k])
     return forces
+
+
+def air_states(motion: PrescribedMotion, full_states: np.ndarray) -> np.ndarray:
+    """AIR_STATE vectors of FULLPHYSICS states at a whole period (module docstring).
+
+    The warm start, the acceleration of the step before, is the rigid motion's at the last
+    step of the period (the perturbation's own is not known; a centred step's first velocity
+    is then off by h/2 times the perturbation's acceleration, once).
+
+    Parameters
+    ----------
+    motion : PrescribedMotion
+    full_states : ndarray, shape (runs, nstate) or (nstate,)
+        ``PrescribedMotion.initial_state`` vectors.
+
+    Returns
+    -------
+    ndarray, shape (runs, mj_stateSize(model, AIR_STATE))
+    """
+    model = motion.chain.model
+    data = mujoco.MjData(model)
+    last = motion.rigid_trajectory()[2][-1]
+    states = []
+    for state in np.atleast_2d(full_states):
+        mujoco.mj_setState(model, data, state, FULL_STATE)
+        data.qacc_warmstart[:] = last
+        states.append(np.empty(mujoco.mj_stateSize(model, AIR_STATE)))
+        mujoco.mj_getState(model, data, states[-1], AIR_STATE)
+    return np.array(states)
 
 
 def _check_state(motion: PrescribedMotion, data: mujoco.MjData, run: int, mark: int) -> None:
@@ -177,6 +250,7 @@ def air_rollouts(
     initial_states: np.ndarray,
     periods: int,
     homogenised: bool = True,
+    fluid_velocity: str = "lagged",
 ) -> np.ndarray:
     """Elastic states after each flap period of runs stepped by :class:`AirStepper`.
 
@@ -190,6 +264,8 @@ def air_rollouts(
         Flap periods to run.
     homogenised : bool, optional
         The full homogenising force (default) or its drive part only (the forced run).
+    fluid_velocity : {"lagged", "centred"}, optional
+        The stepper's (module docstring; default "lagged").
 
     Returns
     -------
@@ -201,29 +277,97 @@ def air_rollouts(
         At the first bad state or MuJoCo warning.
     """
     chain = motion.chain
-    stepper = AirStepper(chain.model, plate_law(chain))
+    stepper = AirStepper(chain.model, plate_law(chain), fluid_velocity)
+    forces = air_period_forces(motion, stepper, homogenised)
+    size = chain.elastic_dofs.size
+    full = [motion.initial_state(x[:size], x[size:]) for x in np.atleast_2d(initial_states)]
+    states = sampled_air_rollouts(motion, stepper, forces, air_states(motion, full), periods)
+    qpos, qvel = state_slices(chain.model)
+    elastic = chain.elastic_dofs
+    return np.concatenate(
+        [states[..., qpos][..., elastic], states[..., qvel][..., elastic]], axis=-1
+    )
+
+
+def air_period_forces(
+    motion: PrescribedMotion, stepper: AirStepper, homogenised: bool = True
+) -> np.ndarray:
+    """qfrc_applied of each step of one period in the fluid (:func:`homogenising_forces`).
+
+    Parameters
+    ----------
+    motion : PrescribedMotion
+    stepper : AirStepper
+    homogenised : bool, optional
+        The full homogenising force (default) or its drive part only (the forced run).
+
+    Returns
+    -------
+    ndarray, shape (steps_per_period, nv)
+    """
     forces = homogenising_forces(motion, stepper)
     if not homogenised:
-        forces[:, chain.elastic_dofs] = 0.0
-    elastic, size = chain.elastic_dofs, chain.elastic_dofs.size
-    qpos, qvel, _ = motion.rigid_trajectory()
-    data = mujoco.MjData(chain.model)
-    records = np.empty((initial_states.shape[0], periods, 2 * size))
-    for run, start in enumerate(np.atleast_2d(initial_states)):
-        data.time = 0.0
-        data.qpos[:], data.qvel[:] = qpos[0], qvel[0]
-        data.qpos[elastic] += start[:size]
-        data.qvel[elastic] += start[size:]
+        forces[:, motion.chain.elastic_dofs] = 0.0
+    return forces
+
+
+def sampled_air_rollouts(
+    motion: PrescribedMotion,
+    stepper: AirStepper,
+    forces: np.ndarray,
+    initial_states: np.ndarray,
+    periods: int,
+    record_every: int | None = None,
+) -> np.ndarray:
+    """States every ``record_every`` steps of runs stepped by :class:`AirStepper`.
+
+    The fluid's counterpart of mjcf.chain.rollouts.run_rollouts. The states are AIR_STATE
+    vectors (time, qpos and qvel first, as FULLPHYSICS; then the warm start), so that a run
+    continues exactly from any recorded state.
+
+    Parameters
+    ----------
+    motion : PrescribedMotion
+    stepper : AirStepper
+        Of the motion's chain.
+    forces : ndarray, shape (steps_per_period, nv)
+        :func:`air_period_forces`; step k of a period applies ``forces[k]``.
+    initial_states : ndarray, shape (runs, nstate) or (nstate,)
+        AIR_STATE states at a whole period (:func:`air_states`).
+    periods : int
+    record_every : int, optional
+        Steps between records (default one flap period).
+
+    Returns
+    -------
+    ndarray, shape (runs, records, nstate)
+        The AIR_STATE after every ``record_every`` steps (the initial state not included).
+
+    Raises
+    ------
+    SimulationDiverged
+        At the first bad state or MuJoCo warning.
+    """
+    model = motion.chain.model
+    every = record_every or motion.steps_per_period
+    data = mujoco.MjData(model)
+    starts = np.atleast_2d(initial_states)
+    total = periods * motion.steps_per_period
+    records = np.empty((starts.shape[0], total // every, starts.shape[1]))
+    for run, start in enumerate(starts):
+        mujoco.mj_setState(model, data, start, AIR_STATE)
         mark = messages.warning_count()
-        for period in range(periods):
-            for k in range(motion.steps_per_period):
-                stepper.step(data, forces[k])
-                _check_state(motion, data, run, mark)
-            records[run, period] = np.concatenate([data.qpos[elastic], data.qvel[elastic]])
+        for step in range(total):
+            stepper.step(data, forces[step % motion.steps_per_period])
+            _check_state(motion, data, run, mark)
+            if (step + 1) % every == 0:
+                mujoco.mj_getState(model, data, records[run, (step + 1) // every - 1], AIR_STATE)
     return records
 
 
-def air_linearized_monodromy(motion: PrescribedMotion, delta: float = 1e-7) -> MujocoFloquet:
+def air_linearized_monodromy(
+    motion: PrescribedMotion, delta: float = 1e-7, fluid_velocity: str = "lagged"
+) -> MujocoFloquet:
     """MuJoCo's time-stepped one-period map in a fluid, by forward differences.
 
     The homogenised map sends the rigid state to itself exactly, so each column is one
@@ -234,6 +378,8 @@ def air_linearized_monodromy(motion: PrescribedMotion, delta: float = 1e-7) -> M
     motion : PrescribedMotion
     delta : float, optional
         Perturbation of each elastic position and velocity (default 1e-7).
+    fluid_velocity : {"lagged", "centred"}, optional
+        The stepper's (module docstring; default "lagged").
 
     Returns
     -------
@@ -241,7 +387,7 @@ def air_linearized_monodromy(motion: PrescribedMotion, delta: float = 1e-7) -> M
         Method ``"linearized"``; ``extra`` holds the monodromy and delta.
     """
     size = 2 * motion.chain.elastic_dofs.size
-    final = air_rollouts(motion, delta * np.eye(size), periods=1)[:, -1]
+    final = air_rollouts(motion, delta * np.eye(size), 1, fluid_velocity=fluid_velocity)[:, -1]
     monodromy = (final / delta).T
     return MujocoFloquet(
         np.linalg.eigvals(monodromy),

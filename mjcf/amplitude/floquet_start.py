@@ -36,7 +36,16 @@ from flapwing.modal.solvers.resolution import (
     Resolution,
     point_resolution,
 )
+from threadpoolctl import threadpool_limits
 
+from ..air.continuous import (
+    CirculatoryProbe,
+    air_monodromy,
+    identify_air,
+    magnus_nodes,
+    magnus_states,
+    state_matrices,
+)
 from ..chain.deflection import linear_tip_deflection
 from ..chain.model import ChainModel
 from ..linear.continuous import (
@@ -165,6 +174,79 @@ def critical_start(
             period_map, steps, MAGNUS_REFINE_TOLERANCE, MAGNUS_STEP_CAP
         )
         converged = change <= MAGNUS_REFINE_TOLERANCE
+
+    def trajectory(direction: np.ndarray) -> np.ndarray:
+        return magnus_trajectory(system, condition, kinematics, direction, steps)
+
+    return start_along_critical(chain, monodromy, trajectory, steps, converged)
+
+
+def air_critical_start(
+    chain: ChainModel,
+    condition: FlightCondition,
+    kinematics: Kinematics,
+    steps: int = DEFAULT_MAGNUS_STEPS,
+) -> CriticalStart:
+    """:func:`critical_start` of a chain in a fluid, from its map in the fluid.
+
+    The map is mjcf.air.continuous.air_monodromy (structure and added mass identified, drag
+    and lift tabulated at the Magnus nodes, the steps doubled from ``steps`` until max|mu|
+    converges); the start's first period is propagated by the same Magnus steps in the fluid.
+
+    Parameters
+    ----------
+    chain : ChainModel
+        Built with a fluid, at its amplitude step.
+    condition : FlightCondition
+    kinematics : Kinematics
+    steps : int, optional
+        The first Magnus steps per flap period (default 128).
+
+    Returns
+    -------
+    CriticalStart
+    """
+    linearisation = identify_air(chain)
+    result = air_monodromy(chain, condition, kinematics, steps, linearisation)
+    steps = result.extra["magnus_steps"]
+    period = 2.0 * math.pi
+    with threadpool_limits(limits=1, user_api="blas"):
+        table = CirculatoryProbe(chain).table(condition, kinematics, magnus_nodes(steps, period))
+        matrices = state_matrices(linearisation, table, condition, kinematics)
+
+    def trajectory(direction: np.ndarray) -> np.ndarray:
+        return magnus_states(matrices, period, direction)
+
+    return start_along_critical(
+        chain, result.extra["monodromy"], trajectory, steps, result.extra["magnus_converged"]
+    )
+
+
+def start_along_critical(
+    chain: ChainModel,
+    monodromy: np.ndarray,
+    trajectory,
+    steps: int,
+    converged: bool | None,
+) -> CriticalStart:
+    """The critical multiplier of ``monodromy`` and its real start, scaled (module docstring).
+
+    Parameters
+    ----------
+    chain : ChainModel
+    monodromy : ndarray, shape (4N, 4N)
+    trajectory : callable
+        ``trajectory(direction)``: the linear solution from ``direction`` at the Magnus step
+        ends of the first flap period, shape (steps + 1, 4N).
+    steps : int
+        The map's Magnus steps per flap period.
+    converged : bool or None
+        As CriticalStart.magnus_converged.
+
+    Returns
+    -------
+    CriticalStart
+    """
     multipliers, vectors = np.linalg.eig(monodromy)
     largest = np.abs(multipliers)
     # of a conjugate pair, the member with Im >= 0; ties by index, so the choice is stable
@@ -177,11 +259,11 @@ def critical_start(
         big = vector[np.argmax(np.abs(vector))]
         phase = big.conjugate() / abs(big)
     direction = (vector * phase).real
-    trajectory = magnus_trajectory(system, condition, kinematics, direction, steps)
+    states = trajectory(direction)
     size = direction.size // 2
-    envelope = np.abs(linear_tip_deflection(chain, trajectory[1:, :size])).max()
+    envelope = np.abs(linear_tip_deflection(chain, states[1:, :size])).max()
     if envelope <= 1e-12 * np.abs(direction).max():  # no bending: scale the tip twist
-        envelope = np.abs(trajectory[1:, chain.layout.segments : size].sum(axis=1)).max()
+        envelope = np.abs(states[1:, chain.layout.segments : size].sum(axis=1)).max()
     return CriticalStart(
         multiplier=complex(multipliers[index]),
         direction=direction / envelope,

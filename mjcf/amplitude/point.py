@@ -25,8 +25,12 @@ from flapwing.modal.definition.errors import ParameterError
 from flapwing.modal.definition.wing import WingDefinition
 from threadpoolctl import threadpool_limits
 
+from ..air.continuous import fluid_variant
+from ..air.plate_law import plate_law
+from ..air.stepping import AirStepper, air_states
 from ..chain.damping import damping_ratio_to_beta, require_undamped
 from ..chain.deflection import linear_tip_deflection
+from ..chain.fluid import ChainFluid
 from ..chain.model import ChainModel, build_chain, with_timestep
 from ..chain.motion import PrescribedMotion
 from ..chain.timestep import DEFAULT_H_OMEGA_MAX, stepping_timestep
@@ -41,7 +45,7 @@ from .envelope import (
     period_envelope,
     response_period,
 )
-from .floquet_start import CriticalStart, critical_start, forced_orbit
+from .floquet_start import CriticalStart, air_critical_start, critical_start, forced_orbit
 from .results import AmplitudeResult, StartResult
 
 SAMPLES_PER_PERIOD = 32  # divides the 128 Magnus steps of the start's orbit
@@ -116,9 +120,13 @@ def amplitude_chain(
 
 
 def base_chain(
-    wing: WingDefinition, ratio: float, segments: int, settings: AmplitudeSettings
+    wing: WingDefinition,
+    ratio: float,
+    segments: int,
+    settings: AmplitudeSettings,
+    fluid: ChainFluid | None = None,
 ) -> ChainModel:
-    """The calibrated chain at s = ``ratio`` in vacuum, before its step is chosen.
+    """The calibrated chain at s = ``ratio``, before its step is chosen.
 
     Parameters
     ----------
@@ -126,6 +134,8 @@ def base_chain(
     ratio : float
     segments : int
     settings : AmplitudeSettings
+    fluid : ChainFluid, optional
+        The medium (default vacuum).
 
     Returns
     -------
@@ -133,7 +143,55 @@ def base_chain(
     """
     require_undamped(wing)
     beta = damping_ratio_to_beta(settings.joint_damping, ratio)
-    return build_chain(wing, segments, ratio, joint_damping_ratio=beta)
+    return build_chain(wing, segments, ratio, joint_damping_ratio=beta, fluid=fluid)
+
+
+def require_feathering_in_fluid(
+    condition: FlightCondition, fluid: ChainFluid | None, name: str = "feather_stroke_deg"
+) -> None:
+    """Refuse Theta = 0 in a fluid: every plate is broadside for the whole stroke, where the
+    quasi-steady fits have a kink (dC_N/d alpha = 0.24 on either side of 90 deg,
+    modal.air.aero_coefficients). The linear maps take the plate's symmetric value there (the
+    mean of the two sides), the nonlinear run the one-sided slopes of its own perturbation, so
+    the two describe different laws (docs/derivations/air.md, section 2.7).
+
+    Parameters
+    ----------
+    condition : FlightCondition
+    fluid : ChainFluid or None
+    name : str, optional
+        The field named in the error.
+
+    Raises
+    ------
+    ParameterError
+        At Theta = 0 in a fluid of positive density.
+    """
+    if fluid is not None and not fluid.is_vacuum and condition.feather_stroke_deg == 0.0:
+        raise ParameterError(
+            name,
+            0.0,
+            "must be > 0 in a fluid: at Theta = 0 every plate is broadside, where the "
+            "quasi-steady fits have a kink (docs/derivations/air.md, section 2.7)",
+        )
+
+
+def structural_system(chain: ChainModel):
+    """The identified linearisation of the chain's structure (its fluid switched off): it
+    sets MuJoCo's step (mjcf.chain.timestep) in a fluid too, where the added mass only lowers
+    the frequencies.
+
+    Parameters
+    ----------
+    chain : ChainModel
+
+    Returns
+    -------
+    FrameRateSystem
+    """
+    if chain.fluid is None:
+        return identify(chain)
+    return identify(fluid_variant(chain, 0.0, circulatory=False, added_mass=False))
 
 
 def stepped_chain(
@@ -172,6 +230,7 @@ def finite_amplitude(
     segments: int = 20,
     settings: AmplitudeSettings = AmplitudeSettings(),
     progress=None,
+    fluid: ChainFluid | None = None,
 ) -> AmplitudeResult:
     """Run the chain at one point from both signs of the critical Floquet vector.
 
@@ -186,6 +245,11 @@ def finite_amplitude(
     settings : AmplitudeSettings, optional
     progress : callable, optional
         ``progress(done_periods, total_periods)``.
+    fluid : ChainFluid, optional
+        The medium (default vacuum). In a fluid the start is the critical vector of the map in
+        the fluid (mjcf.amplitude.floquet_start.air_critical_start) and the runs are stepped
+        with the added mass on the left (mjcf.air.stepping); the fluid dissipates, so
+        ``saturates`` is a settled limit cycle; no energy balance is made.
 
     Returns
     -------
@@ -197,12 +261,21 @@ def finite_amplitude(
         On an input out of range or a damped wing.
     """
     qty.CHAIN_FREQUENCY_RATIO(condition.cantilever_frequency_ratio, "ratio")
+    require_feathering_in_fluid(condition, fluid)
     # small dense matrices: one BLAS thread (oversubscribed threads spin, modal.floquet)
     with threadpool_limits(limits=1, user_api="blas"):
-        base = base_chain(wing, condition.cantilever_frequency_ratio, segments, settings)
-        system = identify(base)  # continuous time: the same at any MuJoCo step
+        ratio = condition.cantilever_frequency_ratio
+        base = base_chain(wing, ratio, segments, settings, fluid)
+        system = structural_system(base)  # continuous time: the same at any MuJoCo step
         chain = stepped_chain(base, system, condition, wing, settings.h_omega_max)
-        critical = critical_start(chain, system, condition, wing.kinematics)
+        if chain.fluid is None:
+            critical = critical_start(chain, system, condition, wing.kinematics)
+        else:
+            if not settings.homogenised:
+                raise ParameterError(
+                    "homogenised", False, "the forced run is in vacuum only (its linear orbit)"
+                )
+            critical = air_critical_start(chain, condition, wing.kinematics)
         return amplitude_from(chain, system, critical, condition, wing, settings, progress)
 
 
@@ -291,17 +364,25 @@ def _plan(chain, system, condition, wing, settings, critical):
         start_tip=settings.start_tip,
         periods=settings.periods,
         breaking_angle=math.radians(settings.breaking_angle_deg),
-        damped=settings.joint_damping > 0.0,
+        damped=settings.joint_damping > 0.0 or chain.fluid is not None,
         stable=critical.stable,
         growth_per_period=critical.growth_per_period,
+        stepper=None if chain.fluid is None else _air_stepper(chain),
     )
     return plan, reference
+
+
+def _air_stepper(chain: ChainModel) -> AirStepper:
+    """The step of a run in a fluid: the fluid's loads at the centred velocity, second order
+    in h (mjcf.air.stepping; the lagged velocity's max|mu| is 8 % off at this step, N = 4)."""
+    return AirStepper(chain.model, plate_law(chain), fluid_velocity="centred")
 
 
 def _start_state(plan, reference, direction, settings) -> np.ndarray:
     start = reference[0] + settings.start_tip * direction
     half = start.size // 2
-    return plan.motion.initial_state(start[:half], start[half:])
+    state = plan.motion.initial_state(start[:half], start[half:])
+    return state if plan.stepper is None else air_states(plan.motion, state)[0]
 
 
 def _read(
@@ -331,7 +412,7 @@ def _read(
         ),
         periods_run=envelope.size,
         where=track.where,
-        energy=_energy(plan, track) if settings.energy and track.outcome == "saturates" else None,
+        energy=_energy(plan, track) if _balanced(plan, settings, track) else None,
         envelope=envelope,
         twist_envelope=twist_envelope,
     )
@@ -350,6 +431,12 @@ def _response(tip, per_period: int, envelope, around_maximum: bool) -> ResponseP
     if around_maximum:
         first = min(max(int(np.argmax(envelope)) - count // 2, 0), periods - count)
     return response_period(tip[first * per_period : (first + count) * per_period], per_period)
+
+
+def _balanced(plan, settings: AmplitudeSettings, track) -> bool:
+    """Whether a start gets its energy balance: asked for, saturating, and in vacuum (in a
+    fluid the loads' work is not accounted for, mjcf.amplitude.energy)."""
+    return settings.energy and track.outcome == "saturates" and plan.stepper is None
 
 
 def _energy(plan, track) -> EnergyBalance | None:

@@ -143,7 +143,8 @@ class AmplitudeResult:
                 "homogenised": self.settings.homogenised,
                 "joint_damping_zeta_w1": self.settings.joint_damping,
                 "breaking_angle_deg": self.settings.breaking_angle_deg,
-                "medium": VACUUM.describe(),  # the rollout runs in vacuum only
+                # the chain's fluid (density ratio and loads), else the vacuum
+                "medium": self.model.get("fluid") or VACUUM.describe(),
                 "h_omega_max": self.settings.h_omega_max,
             },
         }

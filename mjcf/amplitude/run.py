@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from flapwing.modal.definition.errors import SimulationDiverged
 
+from ..air.stepping import AirStepper, air_period_forces, sampled_air_rollouts
 from ..chain.deflection import measure
 from ..chain.motion import PrescribedMotion
 from ..chain.rollouts import run_rollouts
@@ -97,6 +98,9 @@ class RunPlan:
     growth_per_period : float
         ln max|mu|: a linearly unstable start that has not doubled is ``unsettled`` when the
         periods run are too few for this growth to double it, ``decays`` otherwise.
+    stepper : AirStepper or None
+        In a fluid, the step with the added mass on the left (mjcf.air.stepping); None in
+        vacuum (MuJoCo's own step, batched by ``mujoco.rollout``).
     """
 
     motion: PrescribedMotion
@@ -110,6 +114,7 @@ class RunPlan:
     damped: bool
     stable: bool
     growth_per_period: float = 0.0
+    stepper: AirStepper | None = None
 
 
 def advance(plan: RunPlan, tracks: list[StartTrack], progress=None) -> None:
@@ -124,7 +129,10 @@ def advance(plan: RunPlan, tracks: list[StartTrack], progress=None) -> None:
         ``progress(done_periods, total_periods)`` after every block.
     """
     motion = plan.motion
-    forces = motion.one_period_forces(plan.homogenised)
+    if plan.stepper is None:
+        forces = motion.one_period_forces(plan.homogenised)
+    else:
+        forces = air_period_forces(motion, plan.stepper, plan.homogenised)
     every = motion.steps_per_period // plan.per_period
     done = 0
     while done < plan.periods and any(t.outcome is None for t in tracks if t.sign):
@@ -188,6 +196,8 @@ def _run_block(plan: RunPlan, running, block: int, every: int, forces) -> list[t
 
 
 def _rollout(plan: RunPlan, starts, block, every, forces) -> np.ndarray:
+    if plan.stepper is not None:
+        return sampled_air_rollouts(plan.motion, plan.stepper, forces, starts, block, every)
     return run_rollouts(plan.motion, starts, block, plan.homogenised, every, forces=forces)
 
 

@@ -17,12 +17,16 @@ EXAMPLES = """examples:
   flapwing amplitude --phi 90 --ratio 0.985 --joint-damping 0.002 --sign -
   flapwing amplitude --phi 120 --ratio 2.0 --forced --periods 20
   flapwing amplitude --grid 41 --theta 120 --out runs/amplitude-map-120
+  flapwing amplitude --phi 120 --ratio 0.65 --theta 120 --wing examples/table2_physical.toml \\
+      --medium air --json
 Outcomes: decays, saturates (amplitude, twist, response period), unsettled (still growing
 at the last period), diverges (a segment turned past --breaking-angle, or MuJoCo's own
 divergence: exit 3 with where). Both signs of the critical Floquet vector are run; the
 worse governs. A map (--grid) resumes from OUT/points.jsonl and runs on Dask with
---scheduler. In vacuum only: --medium (or a wing file's [medium]) other than vacuum is
-refused.
+--scheduler. --medium air (or helium, or a wing file's [medium]) runs one point in the fluid:
+the critical vector of the chain's map in the fluid, the runs stepped with the added mass on
+the left (about 1 s per flap period and start at N = 20); maps, --forced and --record are in
+vacuum only.
 """
 
 
@@ -159,26 +163,36 @@ def _settings(args):
     )
 
 
-def _require_vacuum(args) -> None:
-    """Refuse a fluid from --medium or the wing file's [medium] (the rollout runs in vacuum).
+def _fluid(args):
+    """(ChainFluid or None, the medium's record) of --medium and --wing; a fluid is refused
+    where the run is in vacuum only (a map, --forced, --record).
 
     Raises
     ------
     ParameterError
-        On ``--medium`` when the medium is not the vacuum.
+        On ``--medium`` with one of those.
     """
-    medium, _ = options.medium_from_args(args)
-    if not medium.is_vacuum:
-        raise ParameterError(
-            "--medium",
-            medium.name,
-            "the nonlinear rollout runs in vacuum only (the chain in a fluid has its linear "
-            "map: flapwing mujoco --medium)",
-        )
+    fluid, medium = options.chain_fluid_from_args(args)
+    if fluid is None:
+        return None, None
+    for given, what in (
+        (
+            args.grid is not None,
+            "a map (--grid): about 1 s per flap period and start at "
+            "N = 20 in a fluid, hours for 41 x 41",
+        ),
+        (args.forced, "--forced (its linear forced orbit)"),
+        (args.record is not None, "--record"),
+    ):
+        if given:
+            raise ParameterError(
+                "--medium", medium["name"], f"is for single points; {what} runs in vacuum only"
+            )
+    return fluid, medium
 
 
 def run(args) -> int:
-    _require_vacuum(args)
+    fluid, medium = _fluid(args)
     if args.grid is not None:
         return _run_map(args)
     for name in ("phi", "ratio"):
@@ -188,11 +202,11 @@ def run(args) -> int:
         if getattr(args, name) is not None:
             option = "--" + name.replace("_", "-")
             raise ParameterError(option, getattr(args, name), "applies to --grid only")
-    return _run_point(args)
+    return _run_point(args, fluid, medium)
 
 
-def _run_point(args) -> int:
-    from flapwing.mjcf.amplitude.point import finite_amplitude
+def _run_point(args, fluid=None, medium=None) -> int:
+    from flapwing.mjcf.amplitude.point import finite_amplitude, require_feathering_in_fluid
     from flapwing.mjcf.chain.damping import require_undamped
     from flapwing.modal.definition.conditions import FlightCondition
     from flapwing.modal.provenance import provenance
@@ -201,6 +215,7 @@ def _run_point(args) -> int:
     wing = options.wing_from_args(args)
     require_undamped(wing)  # before the progress bar: a refused input prints one line only
     condition = FlightCondition(args.phi, args.ratio, args.theta)
+    require_feathering_in_fluid(condition, fluid, "--theta")
     settings = _settings(args)
     if args.out is not None:
         outputs.check_folder(args.out)
@@ -210,12 +225,13 @@ def _run_point(args) -> int:
     else:
         bar, progress = options.progress_bar("amplitude", "period", args.quiet or args.json)
         with bar:
-            result = finite_amplitude(wing, condition, args.segments, settings, progress)
+            result = finite_amplitude(wing, condition, args.segments, settings, progress, fluid)
     if result.outcome == "diverges":
         raise SimulationDiverged(_diverged_line(result) + note)
     record = {
         **result.to_dict(),
         "wing": wing.describe(),
+        **({"medium": medium} if medium else {}),
         "model": result.model,
         "provenance": provenance(),
     }
