@@ -175,19 +175,17 @@ def _fluid(args):
     fluid, medium = options.chain_fluid_from_args(args)
     if fluid is None:
         return None, None
-    for given, what in (
+    for given, why in (
         (
             args.grid is not None,
-            "a map (--grid): about 1 s per flap period and start at "
-            "N = 20 in a fluid, hours for 41 x 41",
+            "a map (--grid) is in vacuum only: in a fluid a run costs about 1 s per flap period "
+            "and start at N = 20, hours for a 41 x 41 map",
         ),
-        (args.forced, "--forced (its linear forced orbit)"),
-        (args.record is not None, "--record"),
+        (args.forced, "--forced is in vacuum only (its linear forced orbit)"),
+        (args.record is not None, "--record is in vacuum only"),
     ):
         if given:
-            raise ParameterError(
-                "--medium", medium["name"], f"is for single points; {what} runs in vacuum only"
-            )
+            raise ParameterError("--medium", medium["name"], f"runs single points only; {why}")
     return fluid, medium
 
 
