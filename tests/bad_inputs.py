@@ -644,12 +644,12 @@ BAD_INPUTS = (
     BadInput(
         "amplitude forced in air",
         ("amplitude", *POINT, "--theta", "120", "--medium", "air", "--forced"),
-        "--medium",
+        "--forced",
     ),
     BadInput(
         "amplitude map in a fluid",
         ("amplitude", "--grid", "3", "--medium", "1", "--out", "m"),
-        "--medium",
+        "--grid",
     ),
     BadInput(
         "amplitude wing file in air",

@@ -1,4 +1,4 @@
-"""Finite amplitude in a fluid (docs/derivations/finite_amplitude.md, section 10): the step that
+"""Finite amplitude in a fluid (docs/derivations/finite_amplitude.md, section 9): the step that
 gives the fluid the velocity at the time of the positions (mjcf.air.stepping, "centred"), and
 the nonlinear chain in air started on the critical vector of its map in air."""
 
@@ -9,7 +9,15 @@ import mujoco
 import numpy as np
 import pytest
 from flapwing.mjcf.air.continuous import air_monodromy
-from flapwing.mjcf.air.stepping import AirStepper, air_linearized_monodromy
+from flapwing.mjcf.air.plate_law import plate_law
+from flapwing.mjcf.air.stepping import (
+    AirStepper,
+    air_linearized_monodromy,
+    air_period_forces,
+    air_rollouts,
+    air_states,
+    sampled_air_rollouts,
+)
 from flapwing.mjcf.amplitude.point import (
     AmplitudeSettings,
     base_chain,
@@ -23,6 +31,7 @@ from flapwing.mjcf.chain.motion import PrescribedMotion
 from flapwing.modal.definition.conditions import FlightCondition
 from flapwing.modal.definition.errors import ParameterError
 from flapwing.modal.definition.medium import AIR
+from flapwing.modal.definition.wing import baseline
 from flapwing.modal.wingfile.config import load_wing, load_wing_file
 from flapwing.modal.wingfile.examples import example_wing_file
 from flapwing.validation.cli import main
@@ -64,19 +73,85 @@ def test_the_centred_fluid_velocity_converges_at_second_order():
     assert centred[0] / centred[1] > 3.0
 
 
-def test_without_a_fluid_both_velocities_are_mujocos_step():
-    # the centred choice moves the fluid's loads only: in vacuum the step is MuJoCo's
-    # semi-implicit Euler step either way, bit for bit
+def _bent(chain) -> mujoco.MjData:
+    data = mujoco.MjData(chain.model)
+    data.qpos[chain.elastic_dofs] = 0.01
+    data.qvel[chain.drive_dofs[0]] = 1.0
+    return data
+
+
+def test_without_a_fluid_the_centred_step_is_mujocos():
+    # the centred velocity moves the fluid's loads only: in vacuum 50 steps match mj_step's to
+    # round-off (2e-15 in qvel of order 1, measured; MuJoCo factorises M its own way)
     chain = with_timestep(build_chain(WING, 4, 1.0), 2.0 * math.pi / 400)
-    states = []
+    stepped, reference = _bent(chain), _bent(chain)
+    stepper = AirStepper(chain.model, fluid_velocity="centred")
+    for _ in range(50):
+        stepper.step(stepped, np.zeros(chain.model.nv))
+        mujoco.mj_step(chain.model, reference)
+    assert np.allclose(stepped.qpos, reference.qpos, rtol=0.0, atol=1e-13)
+    assert np.allclose(stepped.qvel, reference.qvel, rtol=0.0, atol=1e-13)
+
+
+def test_with_no_previous_acceleration_centred_is_lagged():
+    # qacc_warmstart = 0: the centred velocity is qvel itself, so the two steps' accelerations
+    # differ by round-off only (1e-16 of 10, measured): the centred step keeps the structure's
+    # forces at the state's qvel and only moves where the fluid's are taken
+    chain = with_timestep(build_chain(WING, 4, 1.0, fluid=FLUID), 2.0 * math.pi / 400)
+    law = plate_law(chain)
+    lagged = AirStepper(chain.model, law).acceleration(_bent(chain), np.zeros(chain.model.nv))
+    centred = AirStepper(chain.model, law, "centred").acceleration(
+        _bent(chain), np.zeros(chain.model.nv)
+    )
+    assert np.allclose(centred, lagged, rtol=1e-12, atol=1e-13)
+
+
+def test_the_rigid_wing_stays_rigid_and_a_run_continues_exactly():
+    # the homogenising forces of the centred step hold the undeformed wing (3 periods: the
+    # elastic state stays at round-off, 1.9e-13 measured, both velocities); a run continued from
+    # a recorded AIR_STATE is the run itself, bit for bit (the warm start travels in the state)
+    chain = with_timestep(build_chain(WING, 4, 1.0, fluid=FLUID), 2.0 * math.pi / 400)
+    motion = PrescribedMotion(chain, STABLE, WING.kinematics)
     for choice in ("lagged", "centred"):
-        stepper, data = AirStepper(chain.model, fluid_velocity=choice), mujoco.MjData(chain.model)
-        data.qpos[chain.elastic_dofs] = 0.01
-        data.qvel[chain.drive_dofs[0]] = 1.0
-        for _ in range(50):
-            stepper.step(data, np.zeros(chain.model.nv))
-        states.append(np.concatenate([data.qpos, data.qvel]))
-    assert np.array_equal(*states)
+        rigid = air_rollouts(motion, np.zeros((1, 16)), 3, fluid_velocity=choice)
+        assert np.abs(rigid).max() < 1e-11
+    stepper = AirStepper(chain.model, plate_law(chain), "centred")
+    forces = air_period_forces(motion, stepper)
+    start = air_states(motion, motion.initial_state(np.full(8, 1e-3)))
+    whole = sampled_air_rollouts(motion, stepper, forces, start, 2)
+    first = sampled_air_rollouts(motion, stepper, forces, start, 1)
+    second = sampled_air_rollouts(motion, stepper, forces, first[:, -1], 1)
+    assert np.array_equal(whole[:, -1], second[:, -1])
+
+
+def test_the_lagged_step_is_unchanged():
+    # MuJoCo's own (lagged) velocity stays the default, as the cross-checks were measured
+    # with it: the elastic state after 3 periods from two random starts (N = 4, rho-hat = 3.9,
+    # 400 steps a period, Phi = Theta = 120 deg, s = 1), as the code before the centred
+    # velocity computed it. 1e-9 relative: the oldest tested releases' LAPACK and MuJoCo
+    # builds move the last digits.
+    chain = with_timestep(build_chain(baseline(), 4, 1.0, fluid=ChainFluid(3.9)), 2 * math.pi / 400)
+    motion = PrescribedMotion(chain, STABLE, baseline().kinematics)
+    starts = 1e-3 * np.random.default_rng(1).standard_normal((2, 16))
+    final = air_rollouts(motion, starts, 3)[:, -1]
+    assert final[0, :4] == pytest.approx(
+        [
+            -5.986201424319518e-06,
+            5.972349981336791e-05,
+            -0.00023121613556754064,
+            0.0008756466760314628,
+        ],
+        rel=1e-9,
+    )
+    assert final[1, 8:12] == pytest.approx(
+        [
+            0.0007878042752182377,
+            -0.0021671763057660148,
+            0.0017357698048039365,
+            0.0023695535913621996,
+        ],
+        rel=1e-9,
+    )
 
 
 def test_a_stable_point_in_air_decays_at_the_rate_of_its_map():
@@ -93,10 +168,11 @@ def test_a_stable_point_in_air_decays_at_the_rate_of_its_map():
     assert result.to_dict()["inputs"]["medium"]["density_ratio"] == FLUID.density_ratio
 
 
-def test_theta_zero_in_a_fluid_is_refused():
-    # broadside for the whole stroke: the fits' kink (docs/derivations/air.md, section 2.7)
+@pytest.mark.parametrize("theta", [0.0, 0.5])
+def test_feathering_below_a_degree_in_a_fluid_is_refused(theta):
+    # within Theta/2 of broadside all stroke: the fits' kink (docs/derivations/air.md, 2.7)
     with pytest.raises(ParameterError, match="feather_stroke_deg"):
-        finite_amplitude(WING, FlightCondition(96.0, 0.2, 0.0), 4, fluid=FLUID)
+        finite_amplitude(WING, FlightCondition(96.0, 0.2, theta), 4, fluid=FLUID)
 
 
 def test_the_command_runs_one_point_in_air(capsys):

@@ -24,7 +24,8 @@ Which velocity the fluid sees (``fluid_velocity``): in MuJoCo's semi-implicit Eu
 the backward difference of the positions, centred half a step before qpos, so the fluid's
 velocity-dependent loads come h/2 late and the step's map in a fluid converges at first order
 in h (``"lagged"``, MuJoCo's own choice, kept for the cross-checks that were measured with it;
-at the finite-amplitude step, N = 4, its max|mu| is 8 % off the continuous map's). With
+at the finite-amplitude step, N = 4, Phi = Theta = 120 deg, s = 0.54, its max|mu| is 27 %
+below the continuous map's). With
 ``"centred"`` the fluid's loads (MuJoCo's qfrc_fluid, h_a and the plate law) are taken at
 qvel + (h/2) a_prev, the velocity at the time of qpos to second order, a_prev the previous
 step's acceleration. The step leaves its qacc in qacc_warmstart, as mj_step does, so that a
@@ -322,8 +323,8 @@ def sampled_air_rollouts(
     """States every ``record_every`` steps of runs stepped by :class:`AirStepper`.
 
     The fluid's counterpart of mjcf.chain.rollouts.run_rollouts. The states are AIR_STATE
-    vectors (time, qpos and qvel first, as FULLPHYSICS; then the warm start), so that a run
-    continues exactly from any recorded state.
+    vectors (time, qpos and qvel first, as FULLPHYSICS, and the warm start among the rest), so
+    that a run continues exactly from any recorded state.
 
     Parameters
     ----------

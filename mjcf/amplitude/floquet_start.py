@@ -8,6 +8,9 @@ deflection real and positive at t = 0), and scaled so that the linear solution f
 propagated over the first flap period by the same Magnus steps, has a largest tip deflection
 of 1: times the stated tip deflection, the start then has that first-period envelope.
 
+In a fluid (:func:`air_critical_start`) the map is the chain's continuous-time map in the fluid
+(mjcf.air.continuous), and the start's first period is propagated by the same Magnus steps.
+
 For a forced run the linear periodic response to the inertial loading of the rigid motion,
 M q** + C q* + K q = -tau_e(t) (tau_e the elastic rows of continuous-time mj_inverse at the
 rigid state), is x0 = (I - Q)^-1 x_p, x_p the forced response over one period from rest:
@@ -39,6 +42,7 @@ from flapwing.modal.solvers.resolution import (
 from threadpoolctl import threadpool_limits
 
 from ..air.continuous import (
+    AirLinearisation,
     CirculatoryProbe,
     air_monodromy,
     identify_air,
@@ -185,6 +189,7 @@ def air_critical_start(
     chain: ChainModel,
     condition: FlightCondition,
     kinematics: Kinematics,
+    linearisation: AirLinearisation | None = None,
     steps: int = DEFAULT_MAGNUS_STEPS,
 ) -> CriticalStart:
     """:func:`critical_start` of a chain in a fluid, from its map in the fluid.
@@ -199,6 +204,8 @@ def air_critical_start(
         Built with a fluid, at its amplitude step.
     condition : FlightCondition
     kinematics : Kinematics
+    linearisation : AirLinearisation, optional
+        mjcf.air.continuous.identify_air of the chain (identified here if not given).
     steps : int, optional
         The first Magnus steps per flap period (default 128).
 
@@ -206,11 +213,13 @@ def air_critical_start(
     -------
     CriticalStart
     """
-    linearisation = identify_air(chain)
-    result = air_monodromy(chain, condition, kinematics, steps, linearisation)
-    steps = result.extra["magnus_steps"]
     period = 2.0 * math.pi
+    # small dense matrices: one BLAS thread (oversubscribed threads spin, modal.floquet)
     with threadpool_limits(limits=1, user_api="blas"):
+        linearisation = linearisation or identify_air(chain)
+        result = air_monodromy(chain, condition, kinematics, steps, linearisation)
+        steps = result.extra["magnus_steps"]
+        # the start's first period over the full flap period (the map may use half of it)
         table = CirculatoryProbe(chain).table(condition, kinematics, magnus_nodes(steps, period))
         matrices = state_matrices(linearisation, table, condition, kinematics)
 

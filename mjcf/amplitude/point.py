@@ -25,7 +25,7 @@ from flapwing.modal.definition.errors import ParameterError
 from flapwing.modal.definition.wing import WingDefinition
 from threadpoolctl import threadpool_limits
 
-from ..air.continuous import fluid_variant
+from ..air.continuous import fluid_variant, identify_air
 from ..air.plate_law import plate_law
 from ..air.stepping import AirStepper, air_states
 from ..chain.damping import damping_ratio_to_beta, require_undamped
@@ -48,6 +48,9 @@ from .envelope import (
 from .floquet_start import CriticalStart, air_critical_start, critical_start, forced_orbit
 from .results import AmplitudeResult, StartResult
 
+# a fluid's smallest feathering stroke: Theta/2 = 0.5 deg (8.7e-3 rad) keeps the plates' kink
+# out of reach of a start's twist (~1e-4 rad at a tip deflection of 1e-4 R)
+MIN_FLUID_FEATHER_DEG = 1.0
 SAMPLES_PER_PERIOD = 32  # divides the 128 Magnus steps of the start's orbit
 ENERGY_PERIODS = 4  # whole periods of the energy window: holds 1- and 2-period cycles
 SPECTRUM_PERIODS = 16
@@ -149,11 +152,13 @@ def base_chain(
 def require_feathering_in_fluid(
     condition: FlightCondition, fluid: ChainFluid | None, name: str = "feather_stroke_deg"
 ) -> None:
-    """Refuse Theta = 0 in a fluid: every plate is broadside for the whole stroke, where the
-    quasi-steady fits have a kink (dC_N/d alpha = 0.24 on either side of 90 deg,
-    modal.air.aero_coefficients). The linear maps take the plate's symmetric value there (the
-    mean of the two sides), the nonlinear run the one-sided slopes of its own perturbation, so
-    the two describe different laws (docs/derivations/air.md, section 2.7).
+    """Refuse Theta below MIN_FLUID_FEATHER_DEG in a fluid: the plates are then within Theta/2 of
+    broadside for the whole stroke, where the quasi-steady fits have a kink (dC_N/d alpha =
+    +0.24 per rad on one side of 90 deg and -0.24 on the other, modal.air.aero_coefficients).
+    At Theta = 0 the linear maps take the plate's symmetric value (the mean, 0) and the
+    nonlinear run the one-sided slopes of its own perturbation; below 1 deg a start's twist
+    reaches the kink. Either way the run and its start's map describe different laws
+    (docs/derivations/air.md, section 2.7; at Theta = 1 deg they agree to 0.3 %).
 
     Parameters
     ----------
@@ -165,14 +170,16 @@ def require_feathering_in_fluid(
     Raises
     ------
     ParameterError
-        At Theta = 0 in a fluid of positive density.
+        At Theta < MIN_FLUID_FEATHER_DEG in a fluid of positive density.
     """
-    if fluid is not None and not fluid.is_vacuum and condition.feather_stroke_deg == 0.0:
+    theta = condition.feather_stroke_deg
+    if fluid is not None and not fluid.is_vacuum and theta < MIN_FLUID_FEATHER_DEG:
         raise ParameterError(
             name,
-            0.0,
-            "must be > 0 in a fluid: at Theta = 0 every plate is broadside, where the "
-            "quasi-steady fits have a kink (docs/derivations/air.md, section 2.7)",
+            theta,
+            f"must be >= {MIN_FLUID_FEATHER_DEG:g} deg in a fluid: below, the plates stay near "
+            "broadside, where the quasi-steady fits have a kink (docs/derivations/air.md, "
+            "section 2.7)",
         )
 
 
@@ -262,20 +269,22 @@ def finite_amplitude(
     """
     qty.CHAIN_FREQUENCY_RATIO(condition.cantilever_frequency_ratio, "ratio")
     require_feathering_in_fluid(condition, fluid)
+    if fluid is not None and not fluid.is_vacuum and not settings.homogenised:
+        raise ParameterError(
+            "homogenised", False, "the forced run is in vacuum only (its linear forced orbit)"
+        )
     # small dense matrices: one BLAS thread (oversubscribed threads spin, modal.floquet)
     with threadpool_limits(limits=1, user_api="blas"):
         ratio = condition.cantilever_frequency_ratio
         base = base_chain(wing, ratio, segments, settings, fluid)
-        system = structural_system(base)  # continuous time: the same at any MuJoCo step
+        # continuous time: the same at any MuJoCo step; in a fluid the structure sets the step
+        linearisation = None if base.fluid is None else identify_air(base)
+        system = identify(base) if linearisation is None else linearisation.structural
         chain = stepped_chain(base, system, condition, wing, settings.h_omega_max)
-        if chain.fluid is None:
+        if linearisation is None:
             critical = critical_start(chain, system, condition, wing.kinematics)
         else:
-            if not settings.homogenised:
-                raise ParameterError(
-                    "homogenised", False, "the forced run is in vacuum only (its linear orbit)"
-                )
-            critical = air_critical_start(chain, condition, wing.kinematics)
+            critical = air_critical_start(chain, condition, wing.kinematics, linearisation)
         return amplitude_from(chain, system, critical, condition, wing, settings, progress)
 
 
@@ -296,9 +305,11 @@ def amplitude_from(
     chain : ChainModel
         From :func:`amplitude_chain` for ``condition``.
     system : FrameRateSystem
-        Its identified linearisation (mjcf.linear.continuous.identify).
+        Its identified linearisation (mjcf.linear.continuous.identify; in a fluid, of its
+        structure: :func:`finite_amplitude`).
     critical : CriticalStart
-        From mjcf.amplitude.floquet_start.critical_start at ``condition``.
+        From mjcf.amplitude.floquet_start.critical_start at ``condition`` (in a fluid,
+        air_critical_start).
     condition : FlightCondition
     wing : WingDefinition
     settings : AmplitudeSettings
@@ -374,7 +385,8 @@ def _plan(chain, system, condition, wing, settings, critical):
 
 def _air_stepper(chain: ChainModel) -> AirStepper:
     """The step of a run in a fluid: the fluid's loads at the centred velocity, second order
-    in h (mjcf.air.stepping; the lagged velocity's max|mu| is 8 % off at this step, N = 4)."""
+    in h (mjcf.air.stepping: at this step the lagged velocity's max|mu| is 27 % below the
+    continuous map's, the centred one's 3.9 %; N = 4, Phi = Theta = 120 deg, s = 0.54)."""
     return AirStepper(chain.model, plate_law(chain), fluid_velocity="centred")
 
 
@@ -397,7 +409,7 @@ def _read(
     twist_envelope = period_envelope(twist, per) if twist.size else np.zeros(0)
     total_tip = period_envelope(track.series("tip"), per) if tip.size else np.zeros(1)
     total_twist = period_envelope(track.series("twist"), per) if tip.size else np.zeros(1)
-    settled = plan.damped and track.outcome == "saturates"
+    settled = plan.damped and track.outcome == "saturates" and run.settled(envelope)
     sigma = critical.growth_per_period
     window = 1 if multiplier_kind(critical.multiplier) != "quasi-periodic" else 4
     return StartResult(

@@ -1,12 +1,12 @@
 """The nonlinear rollouts of a finite-amplitude run, in blocks of whole flap periods.
 
 Every start (one per sign of the critical vector) is advanced by batched ``mujoco.rollout``
-calls of BLOCK_PERIODS periods (mjcf.chain.rollouts.run_rollouts), sampled ``per_period`` times
-per period. After each block the deflection is measured (mjcf.chain.deflection) and the start is
-classified as soon as its outcome is known (:func:`verdict`, docs/derivations/finite_amplitude.md,
-section 3); finished starts leave the batch. A divergence MuJoCo reports in a batch is
-attributed by running that block again per start: rollouts are independent per item, so
-this changes no number.
+calls of BLOCK_PERIODS periods (mjcf.chain.rollouts.run_rollouts), or in a fluid by the air
+step (mjcf.air.stepping.sampled_air_rollouts), sampled ``per_period`` times per period. After
+each block the deflection is measured (mjcf.chain.deflection) and the start is classified as
+soon as its outcome is known (:func:`verdict`, docs/derivations/finite_amplitude.md, section
+3); finished starts leave the batch. A divergence reported in a batch is attributed by running
+that block again per start: the runs are independent per item, so this changes no number.
 """
 
 from __future__ import annotations
@@ -45,7 +45,8 @@ class StartTrack:
         +1 or -1: the start is sign x the critical direction; 0: the forced run's reference,
         started on the linear forced orbit without a perturbation.
     state : ndarray
-        The FULLPHYSICS state at the last whole period.
+        The state at the last whole period: FULLPHYSICS, or AIR_STATE in a fluid
+        (mjcf.air.stepping; the same time, qpos and qvel first).
     tip, twist, rotation, segment : list of ndarray
         Per block: tip deflection (total), tip twist (rad), largest segment rotation (rad)
         and which segment, at every sample.
@@ -92,7 +93,7 @@ class RunPlan:
     breaking_angle : float
         rad.
     damped : bool
-        Whether the chain dissipates (joint damping).
+        Whether the chain dissipates (joint damping, or a fluid).
     stable : bool
         The critical multiplier's verdict.
     growth_per_period : float
@@ -282,7 +283,7 @@ def verdict(
     returned = envelope.size > CONFIRM_PERIODS and recent.max() < FALLBACK * peak
     if grown and not plan.damped and returned:
         return "saturates"  # the beat's maximum is passed
-    if grown and plan.damped and _settled(envelope):
+    if grown and plan.damped and settled(envelope):
         return "saturates"  # the limit cycle
     if plan.stable and not grown and envelope.size >= STABLE_PERIODS:
         return "decays"
@@ -296,7 +297,19 @@ def verdict(
     return "unsettled"
 
 
-def _settled(envelope: np.ndarray) -> bool:
+def settled(envelope: np.ndarray) -> bool:
+    """Whether a damped run's envelope has been steady over the last SETTLE_PERIODS periods
+    (relative change per period at most SETTLE_TOLERANCE): a limit cycle.
+
+    Parameters
+    ----------
+    envelope : ndarray
+        Per flap period.
+
+    Returns
+    -------
+    bool
+    """
     if envelope.size <= SETTLE_PERIODS:
         return False
     last = envelope[-SETTLE_PERIODS - 1 :]

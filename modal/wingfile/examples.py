@@ -22,6 +22,16 @@ def example_wing_file(name: str) -> Path:
     Returns
     -------
     Path
-        The installed file (it exists whenever flapwing is installed).
+        The installed file.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``name`` is not one of the example files (they are listed).
     """
-    return Path(str(files("flapwing.examples").joinpath(name)))
+    folder = files("flapwing.examples")
+    path = Path(str(folder.joinpath(name)))
+    if not path.is_file():
+        shipped = sorted(p.name for p in folder.iterdir() if p.name.endswith(".toml"))
+        raise FileNotFoundError(f"no example wing file {name!r}; the examples: {shipped}")
+    return path

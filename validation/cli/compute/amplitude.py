@@ -165,28 +165,30 @@ def _settings(args):
 
 def _fluid(args):
     """(ChainFluid or None, the medium's record) of --medium and --wing; a fluid is refused
-    where the run is in vacuum only (a map, --forced, --record).
+    with the options that run in vacuum only (a map, --forced, --record), each named.
 
     Raises
     ------
     ParameterError
-        On ``--medium`` with one of those.
+        On ``--grid``, ``--forced`` or ``--record`` in a fluid, before the wing's physical
+        size is asked for.
     """
-    fluid, medium = options.chain_fluid_from_args(args)
-    if fluid is None:
+    medium, _ = options.medium_from_args(args)
+    if medium.is_vacuum:
         return None, None
-    for given, why in (
+    for option, value, why in (
         (
-            args.grid is not None,
-            "a map (--grid) is in vacuum only: in a fluid a run costs about 1 s per flap period "
-            "and start at N = 20, hours for a 41 x 41 map",
+            "--grid",
+            args.grid,
+            "a map is in vacuum only: in a fluid a run costs about 1 s per flap period and "
+            "start at N = 20, hours for a 41 x 41 map",
         ),
-        (args.forced, "--forced is in vacuum only (its linear forced orbit)"),
-        (args.record is not None, "--record is in vacuum only"),
+        ("--forced", args.forced or None, "is in vacuum only (its linear forced orbit)"),
+        ("--record", args.record, "is in vacuum only"),
     ):
-        if given:
-            raise ParameterError("--medium", medium["name"], f"runs single points only; {why}")
-    return fluid, medium
+        if value is not None:
+            raise ParameterError(option, value, f"{why}; in {medium.name} give one point")
+    return options.chain_fluid_from_args(args)
 
 
 def run(args) -> int:
@@ -236,6 +238,8 @@ def _run_point(args, fluid=None, medium=None) -> int:
     if args.out is not None:
         with outputs.output_folder(args.out) as out:
             write_json_atomic(Path(out) / "amplitude.json", record)
+    if medium:  # the medium's name and density beside the chain's fluid parameters
+        record["inputs"]["medium"] = {**medium, **record["inputs"]["medium"]}
     brief = {k: v for k, v in record.items() if k not in ("starts",)}
     brief["starts"] = [
         {k: v for k, v in s.items() if k not in ("envelope", "twist_envelope_rad")}
