@@ -176,18 +176,23 @@ def _fluid(args):
     medium, _ = options.medium_from_args(args)
     if medium.is_vacuum:
         return None, None
+    name = medium.name
     for option, value, why in (
         (
             "--grid",
             args.grid,
-            "a map is in vacuum only: in a fluid a run costs about 1 s per flap period and "
-            "start at N = 20, hours for a 41 x 41 map",
+            "a map is in vacuum only (in a fluid a run costs about 1 s per flap period and "
+            f"start at N = 20, hours for a 41 x 41 map); in {name} give one point",
         ),
-        ("--forced", args.forced or None, "is in vacuum only (its linear forced orbit)"),
-        ("--record", args.record, "is in vacuum only"),
+        (
+            "--forced",
+            args.forced or None,
+            f"is in vacuum only (its linear forced orbit); in {name} a run is homogenised",
+        ),
+        ("--record", args.record, f"is in vacuum only; in {name} run without it"),
     ):
         if value is not None:
-            raise ParameterError(option, value, f"{why}; in {medium.name} give one point")
+            raise ParameterError(option, value, why)
     return options.chain_fluid_from_args(args)
 
 
