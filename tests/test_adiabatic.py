@@ -23,6 +23,7 @@ from flapwing.modal.floquet import max_multipliers
 from flapwing.modal.solvers.adiabatic import AdiabaticMethod, adiabatic_max_multipliers
 from flapwing.modal.solvers.reference import reference_max_multiplier
 from flapwing.modal.solvers.stiffness import PeriodicStiffness
+from threadpoolctl import threadpool_limits
 
 EPS = 1e-5  # Eq. (43)
 RULE_TOLERANCE = 2e-5  # relative, on max|mu| (module docstring)
@@ -299,7 +300,9 @@ def test_deep_points_are_refined_until_the_growth_converges():
     wing, (phi, s, theta) = baseline(), (154.5, 1.0 / 30.0, 150.0)
     modes = chain_modes(wing, 20)
     whole = modes.scaled(modes.system, s)
-    monodromy = magnus_monodromy(whole, FlightCondition(phi, s, theta), wing.kinematics, 4096)
+    # 80 x 80 matrices: one BLAS thread (6 s; threaded BLAS beside other work took 60 s)
+    with threadpool_limits(limits=1, user_api="blas"):
+        monodromy = magnus_monodromy(whole, FlightCondition(phi, s, theta), wing.kinematics, 4096)
     reference = np.abs(np.linalg.eigvals(monodromy)).max()
     stiffness = FrameRateStiffness(modes.reduced(), wing.kinematics, theta)
     value, steps = max_multipliers(stiffness, [phi], [s])

@@ -14,6 +14,7 @@ from flapwing.modal.definition.conditions import FlightCondition
 from flapwing.modal.definition.kinematics import Kinematics, shape_from_coefficients
 from flapwing.modal.definition.wing import baseline
 from flapwing.validation.cli import main
+from threadpoolctl import threadpool_limits
 
 UNCOUPLED = baseline(cg_offset=0.0, centroid_offset=0.0)  # the bending-lag family alone
 # a flap shape with a second harmonic: the drive is no longer pi-periodic, and a tongue at
@@ -297,7 +298,8 @@ def test_the_critical_multiplier_is_refined_like_the_continuous_estimator():
 
     condition = FlightCondition(67.5, 42 / 41, 120.0)
     chain = base_chain(baseline(), condition.cantilever_frequency_ratio, 20, AmplitudeSettings())
-    critical = critical_start(chain, identify(chain), condition, baseline().kinematics)
+    with threadpool_limits(limits=1, user_api="blas"):  # 80 x 80 maps: threads only contend
+        critical = critical_start(chain, identify(chain), condition, baseline().kinematics)
     reference = chain_floquet(baseline(), condition, 20, "continuous")
     assert critical.magnus_steps > 128 and critical.magnus_converged
     assert critical.resolution.resolved
