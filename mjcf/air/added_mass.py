@@ -79,13 +79,15 @@ class AddedMassReaction:
         """
         return self.kinematics.jacobians(data)
 
-    def terms(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    def terms(self, data: mujoco.MjData, plates=None) -> tuple[np.ndarray, np.ndarray]:
         """M_a(q) and h(q, qvel) at the state in ``data``.
 
         Parameters
         ----------
         data : mujoco.MjData
             As for :meth:`plate_jacobians`.
+        plates : (ndarray, ndarray), optional
+            :meth:`plate_jacobians` of ``data``, when the caller has them.
 
         Returns
         -------
@@ -94,7 +96,7 @@ class AddedMassReaction:
         velocity_term : ndarray, shape (nv,)
             h: the reaction at zero joint acceleration is -h.
         """
-        jacobians, rates = self.plate_jacobians(data)
+        jacobians, rates = self.plate_jacobians(data) if plates is None else plates
         flat = jacobians.reshape(-1, self.model.nv)  # (6G, nv)
         weights = self.diagonal.ravel()
         mass = flat.T @ (weights[:, None] * flat)

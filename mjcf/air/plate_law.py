@@ -169,7 +169,11 @@ def plate_axis_offsets(chain) -> np.ndarray:
 
 
 def generalised_force(
-    law: PlateLaw, kinematics: PlateKinematics, data: mujoco.MjData, density: float
+    law: PlateLaw,
+    kinematics: PlateKinematics,
+    data: mujoco.MjData,
+    density: float,
+    jacobians: np.ndarray | None = None,
 ) -> np.ndarray:
     """The plates' loads as generalised forces, Q = rho sum B^T f(B qvel).
 
@@ -182,11 +186,15 @@ def generalised_force(
         Kinematics computed at its qpos; its qvel is used.
     density : float
         MuJoCo's density (rho-hat).
+    jacobians : ndarray, shape (G, 6, nv), optional
+        The plates' Jacobians at ``data`` (``kinematics.jacobians(data)[0]``), when the caller
+        has them.
 
     Returns
     -------
     ndarray, shape (nv,)
     """
-    jacobians, _ = kinematics.jacobians(data)
+    if jacobians is None:
+        jacobians, _ = kinematics.jacobians(data)
     forces = law.forces(jacobians @ np.array(data.qvel))
     return density * np.einsum("gin,gi->n", jacobians, forces)

@@ -93,11 +93,9 @@ class AirStepper:
             return self._centred(data)
         mujoco.mj_fwdVelocity(model, data)
         mujoco.mj_fullM(model, data, self._mass)
-        added, velocity_term = self.reaction.terms(data)
+        added, velocity_term, law = self._fluid(data)
         right = data.qfrc_passive - data.qfrc_bias - velocity_term
-        if self.law is not None:
-            right = right + generalised_force(self.law, self._plates, data, model.opt.density)
-        return self._left(added), right
+        return self._left(added), right if law is None else right + law
 
     def _centred(self, data: mujoco.MjData):
         """:meth:`_left_and_right` with the fluid's loads at qvel + (h/2) qacc_warmstart."""
@@ -105,14 +103,27 @@ class AirStepper:
         velocity = data.qvel.copy()
         data.qvel[:] = velocity + 0.5 * model.opt.timestep * data.qacc_warmstart
         mujoco.mj_fwdVelocity(model, data)
-        added, velocity_term = self.reaction.terms(data)
+        added, velocity_term, law = self._fluid(data)
         fluid = data.qfrc_fluid - velocity_term
-        if self.law is not None:
-            fluid = fluid + generalised_force(self.law, self._plates, data, model.opt.density)
+        fluid = fluid if law is None else fluid + law
         data.qvel[:] = velocity
         mujoco.mj_fwdVelocity(model, data)  # the structure's forces at the state's own qvel
         mujoco.mj_fullM(model, data, self._mass)
         return self._left(added), data.qfrc_passive - data.qfrc_fluid - data.qfrc_bias + fluid
+
+    def _fluid(self, data: mujoco.MjData):
+        """(M_a, h_a, the plate law's force or None) at ``data``'s qvel, from one pass over
+        the plates' kinematics (the added mass and the plate law share it)."""
+        plates = self.reaction.plate_jacobians(data)
+        added, velocity_term = self.reaction.terms(data, plates)
+        if self.law is None:
+            return added, velocity_term, None
+        density = self.model.opt.density
+        return (
+            added,
+            velocity_term,
+            generalised_force(self.law, self._plates, data, density, plates[0]),
+        )
 
     def _left(self, added: np.ndarray) -> np.ndarray:
         left = self._mass + added
@@ -136,8 +147,10 @@ class AirStepper:
         left, right = self._left_and_right(data)
         # Cholesky without a condition estimate: the drives' armature (mjcf.chain.motion) puts
         # cond(M) near 1/eps at N = 20, which scipy.linalg.solve warns about at every step;
-        # the factorisation is backward stable and the drive rows are not used
-        return scipy.linalg.cho_solve(scipy.linalg.cho_factor(left), right + applied)
+        # the factorisation is backward stable and the drive rows are not used. No finiteness
+        # checks: every step's state is checked after it (a third of the solve's cost)
+        factor = scipy.linalg.cho_factor(left, check_finite=False)
+        return scipy.linalg.cho_solve(factor, right + applied, check_finite=False)
 
     def step(self, data: mujoco.MjData, applied: np.ndarray) -> None:
         """Advance ``data`` by one step (in place).
