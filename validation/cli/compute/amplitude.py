@@ -25,7 +25,7 @@ divergence: exit 3 with where). Both signs of the critical Floquet vector are ru
 worse governs. A map (--grid) resumes from OUT/points.jsonl and runs on Dask with
 --scheduler. --medium air (or helium, or a wing file's [medium]) runs one point in the fluid:
 the critical vector of the chain's map in the fluid, the runs stepped with the added mass on
-the left (about 1 s per flap period and start at N = 20); maps, --forced and --record are in
+the left (about 0.5-1 s per flap period and start at N = 20); maps, --forced and --record are in
 vacuum only.
 """
 
@@ -181,7 +181,7 @@ def _fluid(args):
         (
             "--grid",
             args.grid,
-            "a map is in vacuum only (in a fluid a run costs about 1 s per flap period and "
+            "a map is in vacuum only (in a fluid a run costs 0.5-1 s per flap period and "
             f"start at N = 20, hours for a 41 x 41 map); in {name} give one point",
         ),
         (
