@@ -26,7 +26,7 @@ worse governs. A map (--grid) resumes from OUT/points.jsonl and runs on Dask wit
 --scheduler. --medium air (or helium, or a wing file's [medium]) runs one point in the fluid:
 the critical vector of the chain's map in the fluid, the runs stepped with the added mass on
 the left (about 0.5-1 s per flap period and start at N = 20); maps, --forced and --record are in
-vacuum only.
+vacuum only, and a fluid needs --theta >= 1 (docs/derivations/air.md, section 2.7).
 """
 
 
