@@ -22,8 +22,8 @@ from flapwing.mjcf.amplitude.point import (
     AmplitudeSettings,
     base_chain,
     finite_amplitude,
+    linearisations,
     stepped_chain,
-    structural_system,
 )
 from flapwing.mjcf.chain.fluid import ChainFluid
 from flapwing.mjcf.chain.model import build_chain, with_timestep
@@ -49,7 +49,7 @@ def _amplitude_chain(condition, segments=4):
     base = base_chain(
         WING, condition.cantilever_frequency_ratio, segments, AmplitudeSettings(), FLUID
     )
-    return stepped_chain(base, structural_system(base), condition, WING)
+    return stepped_chain(base, linearisations(base)[0], condition, WING)
 
 
 def _stepped(chain, condition, fraction, fluid_velocity):

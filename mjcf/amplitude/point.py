@@ -25,7 +25,7 @@ from flapwing.modal.definition.errors import ParameterError
 from flapwing.modal.definition.wing import WingDefinition
 from threadpoolctl import threadpool_limits
 
-from ..air.continuous import fluid_variant, identify_air
+from ..air.continuous import identify_air
 from ..air.plate_law import plate_law
 from ..air.stepping import AirStepper, air_states
 from ..chain.damping import damping_ratio_to_beta, require_undamped
@@ -183,10 +183,10 @@ def require_feathering_in_fluid(
         )
 
 
-def structural_system(chain: ChainModel):
-    """The identified linearisation of the chain's structure (its fluid switched off): it
-    sets MuJoCo's step (mjcf.chain.timestep) in a fluid too, where the added mass only lowers
-    the frequencies.
+def linearisations(chain: ChainModel):
+    """(the structure's identified linearisation, the air linearisation or None): the first
+    sets MuJoCo's step (mjcf.chain.timestep), in a fluid too, where the added mass only lowers
+    the frequencies; the second is the map in the fluid's (mjcf.air.continuous.identify_air).
 
     Parameters
     ----------
@@ -194,11 +194,12 @@ def structural_system(chain: ChainModel):
 
     Returns
     -------
-    FrameRateSystem
+    FrameRateSystem, AirLinearisation or None
     """
     if chain.fluid is None:
-        return identify(chain)
-    return identify(fluid_variant(chain, 0.0, circulatory=False, added_mass=False))
+        return identify(chain), None
+    linearisation = identify_air(chain)
+    return linearisation.structural, linearisation
 
 
 def stepped_chain(
@@ -277,9 +278,7 @@ def finite_amplitude(
     with threadpool_limits(limits=1, user_api="blas"):
         ratio = condition.cantilever_frequency_ratio
         base = base_chain(wing, ratio, segments, settings, fluid)
-        # continuous time: the same at any MuJoCo step; in a fluid the structure sets the step
-        linearisation = None if base.fluid is None else identify_air(base)
-        system = identify(base) if linearisation is None else linearisation.structural
+        system, linearisation = linearisations(base)  # continuous time: any MuJoCo step
         chain = stepped_chain(base, system, condition, wing, settings.h_omega_max)
         if linearisation is None:
             critical = critical_start(chain, system, condition, wing.kinematics)
